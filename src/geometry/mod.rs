@@ -1,0 +1,16 @@
+//! Part geometry: loading (STL, OBJ), the indexed mesh, its BVH and the exact,
+//! allocation-free queries the servo uses; the part's pose on the CMM table.
+
+pub mod bvh;
+pub mod error;
+pub mod load;
+pub mod mesh;
+pub mod obj;
+pub mod part;
+pub mod pose;
+pub mod query;
+pub mod stl;
+pub mod units;
+
+pub use mesh::{Aabb, Mesh};
+pub use units::Units;

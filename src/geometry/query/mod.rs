@@ -1,0 +1,1 @@
+//! Exact, allocation-free geometric queries against a part.

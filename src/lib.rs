@@ -1,0 +1,15 @@
+//! HVCMM: a haptic virtual coordinate measuring machine.
+//!
+//! See ARCHITECTURE.md for the code map. Units everywhere: millimetres, newtons, seconds.
+
+pub use parry3d_f64::na;
+
+pub mod device;
+pub mod dmis;
+pub mod geometry;
+pub mod haptics;
+pub mod machine;
+pub mod math;
+pub mod plan;
+pub mod project;
+pub mod replay;

@@ -1,0 +1,2 @@
+//! Probe, stylus and machine catalogs (RON, bundled from assets/).
+pub struct Catalog;

@@ -1,0 +1,2 @@
+//! The machine frame: table, bridge, ram.
+pub struct MachineFrame;
