@@ -1,1 +1,11 @@
-//! haptics
+//! The haptic core: the paper's force laws (eq 1–12) as small pure functions, the mapping
+//! from physical stiffness to what a desk device renders, the tip proxy (god-object) and
+//! the servo step `Servo::tick` that the live thread and the headless harness both run.
+
+pub mod constraint;
+pub mod device_profile;
+pub mod invalid;
+pub mod magnets;
+pub mod stiffness;
+pub mod tip_contact;
+pub mod velocity;
