@@ -9,6 +9,7 @@ pub mod obj;
 pub mod part;
 pub mod pose;
 pub mod query;
+pub mod shapes;
 pub mod stl;
 pub mod units;
 

@@ -9,3 +9,12 @@ pub mod magnets;
 pub mod stiffness;
 pub mod tip_contact;
 pub mod velocity;
+pub mod collision;
+pub mod events;
+pub mod proxy;
+pub mod scene;
+pub mod servo;
+
+pub use events::{EventList, ServoEvent};
+pub use scene::HapticScene;
+pub use servo::{Contact, Servo, ServoOutput, TipContact};

@@ -1,0 +1,143 @@
+//! The tip proxy (god-object): a ball of the tip's radius that follows the haptic interface
+//! point (HIP) through free space and stops on the surface when the HIP goes inside, sliding
+//! along up to three constraint planes. Every move is a continuous sphere sweep, so the
+//! proxy never passes through a wall, however thin and however fast the HIP.
+
+use super::scene::HapticScene;
+use crate::math::{Point, Vector};
+
+/// Gap kept between the proxy ball and any surface after a stop, mm. It keeps tangential
+/// slides from re-hitting the face they slide on; it is far below the 1 µm MP tolerance
+/// (MPs are computed by projection onto the mesh, not from the proxy).
+pub const SKIN: f64 = 1.0e-6;
+
+/// Sweep iterations per tick (each one can add a constraint plane).
+const MAX_ITERATIONS: usize = 6;
+
+/// What stopped the proxy.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProxyStep {
+    /// The new proxy (tip-centre) position, machine frame.
+    pub position: Point,
+    /// Number of constraint planes met this tick (0: the proxy reached the HIP).
+    pub planes: usize,
+}
+
+/// Moves the proxy from `from` towards `hip`, stopping on and sliding along the part and
+/// the table. Allocation-free.
+pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxyStep {
+    let radius = scene.assembly.tip_radius();
+    let mut pos = *from;
+    let mut planes = [Vector::zeros(); 3];
+    let mut n_planes = 0usize;
+    let mut goal = *hip;
+    for _ in 0..MAX_ITERATIONS {
+        let motion = goal - pos;
+        if motion.norm() < 1.0e-12 {
+            break;
+        }
+        match first_hit(scene, &pos, &motion, radius) {
+            None => {
+                pos = goal;
+                break;
+            }
+            Some((t, normal)) => {
+                pos += motion * t + normal * SKIN;
+                if !planes[..n_planes].iter().any(|p| p.dot(&normal) > 1.0 - 1.0e-9) {
+                    if n_planes == planes.len() {
+                        break;
+                    }
+                    planes[n_planes] = normal;
+                    n_planes += 1;
+                }
+                goal = constrained_goal(hip, &pos, &planes[..n_planes]);
+            }
+        }
+    }
+    ProxyStep {
+        position: pos,
+        planes: n_planes,
+    }
+}
+
+/// Earliest contact of the ball moving from `pos` by `motion` with the part or the table:
+/// the fraction of the motion and the contact normal (machine frame).
+fn first_hit(scene: &HapticScene, pos: &Point, motion: &Vector, radius: f64) -> Option<(f64, Vector)> {
+    let pos_part = scene.part_pose_inv * pos;
+    let motion_part = scene.part_pose_inv * motion;
+    let part_hit = scene
+        .part
+        .cast_sphere(&pos_part, &motion_part, radius)
+        .map(|h| (h.t, scene.part_pose * h.normal));
+    let table_hit = table_sweep(scene.table_top_z, pos, motion, radius);
+    match (part_hit, table_hit) {
+        (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
+        (a, b) => a.or(b),
+    }
+}
+
+/// Ball vs the table-top plane `z = top` (the table is larger than anything on it).
+fn table_sweep(top: f64, pos: &Point, motion: &Vector, radius: f64) -> Option<(f64, Vector)> {
+    if motion.z >= 0.0 {
+        return None;
+    }
+    let gap = pos.z - radius - top;
+    let t = (gap / -motion.z).max(0.0);
+    (t <= 1.0).then_some((t, Vector::z()))
+}
+
+/// The point nearest `hip` that keeps in front of every plane through `pos` (normals
+/// `planes`): the god-object's constrained goal, by trying the active sets in order.
+pub fn constrained_goal(hip: &Point, pos: &Point, planes: &[Vector]) -> Point {
+    let feasible = |x: &Point| planes.iter().all(|n| n.dot(&(x - pos)) >= -1.0e-12);
+    if feasible(hip) {
+        return *hip;
+    }
+    let mut best: Option<Point> = None;
+    let mut consider = |x: Point| {
+        if feasible(&x) && best.is_none_or(|b| (x - hip).norm() < (b - hip).norm()) {
+            best = Some(x);
+        }
+    };
+    for n in planes {
+        consider(hip - n * n.dot(&(hip - pos)));
+    }
+    for i in 0..planes.len() {
+        for j in i + 1..planes.len() {
+            if let Some(dir) = planes[i].cross(&planes[j]).try_normalize(1.0e-9) {
+                consider(pos + dir * dir.dot(&(hip - pos)));
+            }
+        }
+    }
+    best.unwrap_or(*pos)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn goal_projects_on_one_plane_and_two() {
+        let pos = Point::new(0.0, 0.0, 0.0);
+        let hip = Point::new(1.0, 2.0, -3.0);
+        let g = constrained_goal(&hip, &pos, &[Vector::z()]);
+        assert!((g - Point::new(1.0, 2.0, 0.0)).norm() < 1e-12);
+        // a corner: floor and a wall facing -x
+        let g = constrained_goal(&Point::new(2.0, 2.0, -3.0), &pos, &[Vector::z(), -Vector::x()]);
+        assert!((g - Point::new(0.0, 2.0, 0.0)).norm() < 1e-12);
+        // a hip in front of every plane is the goal itself
+        let free = Point::new(-1.0, 0.0, 1.0);
+        assert_eq!(constrained_goal(&free, &pos, &[Vector::z(), -Vector::x()]), free);
+        // three planes: stay
+        let g = constrained_goal(&Point::new(2.0, -2.0, -3.0), &pos, &[Vector::z(), -Vector::x(), Vector::y()]);
+        assert!((g - pos).norm() < 1e-12);
+    }
+
+    #[test]
+    fn table_sweep_stops_the_ball_on_the_top() {
+        let (t, n) = table_sweep(0.0, &Point::new(0.0, 0.0, 3.0), &Vector::new(0.0, 0.0, -4.0), 1.0).unwrap();
+        assert!((t - 0.5).abs() < 1e-12 && n == Vector::z());
+        assert!(table_sweep(0.0, &Point::new(0.0, 0.0, 3.0), &Vector::new(0.0, 0.0, -1.0), 1.0).is_none());
+        assert!(table_sweep(0.0, &Point::new(0.0, 0.0, 3.0), &Vector::new(0.0, 0.0, 1.0), 1.0).is_none());
+    }
+}

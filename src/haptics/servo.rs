@@ -1,0 +1,222 @@
+//! `Servo::tick`: one deterministic step of the haptic loop, shared by the live 1 kHz
+//! thread and the headless harness. It allocates nothing, locks nothing and does no I/O.
+
+use super::collision::{invalid_contact, InvalidContact, Obstacle};
+use super::events::{EventList, ServoEvent};
+use super::invalid::{invalid_collision_force, MIN_DIRECTION_SPEED};
+use super::magnets::{magnetic_line_force, magnetic_point_force};
+use super::proxy::{advance_proxy, SKIN};
+use super::scene::HapticScene;
+use super::tip_contact::{contact_angle, contact_stiffness};
+use crate::device::sample::MAIN_BUTTON;
+use crate::device::DeviceSample;
+use crate::geometry::query::closest_point::Feature;
+use crate::math::{Point, Vector};
+
+/// How far (beyond the tip radius) the proxy may be from a surface to count as touching it.
+pub const CONTACT_TOLERANCE: f64 = 1.0e-3;
+
+/// The tip touching a surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TipContact {
+    pub on: Obstacle,
+    /// Contact point on the surface and outward unit normal, machine frame.
+    pub point: Point,
+    pub normal: Vector,
+    /// The same in the part's own frame (exactly on the mesh for `Obstacle::Part`).
+    pub point_part: Point,
+    pub normal_part: Vector,
+    /// The touched triangle, for `Obstacle::Part`.
+    pub triangle: Option<u32>,
+    /// Penetration δ: distance from the proxy to the HIP, mm.
+    pub depth: f64,
+    /// Contact angle θ between stylus axis and normal, radians.
+    pub theta: f64,
+}
+
+/// What touches what this tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Contact {
+    None,
+    Tip(TipContact),
+    /// Another component touches; `tip` is the tip's own contact if it has one too.
+    Invalid { collision: InvalidContact, tip: Option<TipContact> },
+}
+
+impl Contact {
+    /// `none`, `tip` or `invalid` (the trace's contact column).
+    pub fn label(&self) -> &'static str {
+        match self {
+            Contact::None => "none",
+            Contact::Tip(_) => "tip",
+            Contact::Invalid { .. } => "invalid",
+        }
+    }
+}
+
+/// One tick's result.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ServoOutput {
+    /// Force to send, N, machine frame: finite and never above the device maximum.
+    pub force: Vector,
+    pub hip: Point,
+    pub proxy: Point,
+    pub contact: Contact,
+    pub events: EventList,
+}
+
+/// The servo's state between ticks: the proxy and the edges it reports.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Servo {
+    proxy: Option<Point>,
+    buttons: u32,
+    touching: bool,
+    invalid: Option<InvalidContact>,
+    bad_sample: bool,
+    /// Direction of the last significant motion (for eq 1 at rest).
+    last_motion: Option<Vector>,
+}
+
+impl Servo {
+    pub fn new() -> Servo {
+        Servo::default()
+    }
+
+    /// The proxy position, once the first sample has placed it.
+    pub fn proxy(&self) -> Option<Point> {
+        self.proxy
+    }
+
+    /// One servo step: move the proxy, find contacts, compute and cap the force.
+    pub fn tick(&mut self, scene: &HapticScene, sample: &DeviceSample) -> ServoOutput {
+        let mut events = EventList::default();
+        if !sample.is_sane() {
+            if !self.bad_sample {
+                events.push(ServoEvent::BadSample);
+            }
+            self.bad_sample = true;
+            let proxy = self.proxy.unwrap_or_else(Point::origin);
+            return ServoOutput { force: Vector::zeros(), hip: proxy, proxy, contact: Contact::None, events };
+        }
+        self.bad_sample = false;
+        let hip = sample.position;
+        let from = *self.proxy.get_or_insert(hip);
+        let step = advance_proxy(scene, &from, &hip);
+        let proxy = step.position;
+        self.proxy = Some(proxy);
+
+        let tip = if step.planes > 0 { tip_contact(scene, &proxy, &hip) } else { None };
+        let invalid = invalid_contact(scene, &proxy);
+
+        let speed = sample.velocity.norm();
+        if speed >= MIN_DIRECTION_SPEED {
+            self.last_motion = Some(sample.velocity / speed);
+        }
+        let force = match (invalid, tip) {
+            (Some(_), _) => {
+                let fallback = self.last_motion.map_or_else(|| scene.assembly.stylus_axis(), |m| -m);
+                invalid_collision_force(scene.device.max_force, &sample.velocity, &fallback)
+            }
+            (None, Some(c)) => tip_force(scene, &c, &proxy, &hip, speed) + guidance_force(scene, &hip),
+            (None, None) => guidance_force(scene, &hip),
+        };
+        let force = scene.device.clamp_force(force);
+
+        self.report_edges(&mut events, sample.buttons, tip.as_ref(), invalid);
+        let contact = match (invalid, tip) {
+            (Some(collision), tip) => Contact::Invalid { collision, tip },
+            (None, Some(t)) => Contact::Tip(t),
+            (None, None) => Contact::None,
+        };
+        ServoOutput { force, hip, proxy, contact, events }
+    }
+
+    fn report_edges(&mut self, events: &mut EventList, buttons: u32, tip: Option<&TipContact>, invalid: Option<InvalidContact>) {
+        let down = buttons & MAIN_BUTTON != 0;
+        let was_down = self.buttons & MAIN_BUTTON != 0;
+        if down && !was_down {
+            events.push(ServoEvent::ButtonDown);
+        } else if !down && was_down {
+            events.push(ServoEvent::ButtonUp);
+        }
+        self.buttons = buttons;
+        match (tip, self.touching) {
+            (Some(t), false) => events.push(ServoEvent::ContactBegin { on: t.on }),
+            (None, true) => events.push(ServoEvent::ContactEnd),
+            _ => {}
+        }
+        self.touching = tip.is_some();
+        if invalid != self.invalid {
+            if self.invalid.is_some() {
+                events.push(ServoEvent::InvalidEnd);
+            }
+            if let Some(c) = invalid {
+                events.push(ServoEvent::InvalidBegin(c));
+            }
+            self.invalid = invalid;
+        }
+    }
+}
+
+/// The tip's contact at the stopped proxy: the nearest of the part and the table.
+fn tip_contact(scene: &HapticScene, proxy: &Point, hip: &Point) -> Option<TipContact> {
+    let radius = scene.assembly.tip_radius();
+    let reach = radius + SKIN + CONTACT_TOLERANCE;
+    let proxy_part = scene.part_pose_inv * proxy;
+    let part = scene.part.closest_point(&proxy_part, reach).map(|cp| {
+        let normal_part = match cp.feature {
+            Feature::Face => {
+                let n = scene.part.facet_normal(cp.triangle);
+                if n.dot(&(proxy_part - cp.point)) < 0.0 { -n } else { n }
+            }
+            _ => (proxy_part - cp.point).try_normalize(0.0).unwrap_or_else(|| scene.part.facet_normal(cp.triangle)),
+        };
+        (cp.distance, cp.point, normal_part, Some(cp.triangle), Obstacle::Part)
+    });
+    let table_gap = proxy.z - scene.table_top_z;
+    let table = (table_gap <= reach).then(|| {
+        let p = scene.part_pose_inv * Point::new(proxy.x, proxy.y, scene.table_top_z);
+        (table_gap, p, scene.part_pose_inv * Vector::z(), None, Obstacle::Table)
+    });
+    let (_, point_part, normal_part, triangle, on) = match (part, table) {
+        (Some(a), Some(b)) => if b.0 < a.0 { b } else { a },
+        (a, b) => a.or(b)?,
+    };
+    let normal = scene.part_pose * normal_part;
+    Some(TipContact {
+        on,
+        point: scene.part_pose * point_part,
+        normal,
+        point_part,
+        normal_part,
+        triangle,
+        depth: (hip - proxy).norm(),
+        theta: contact_angle(&scene.assembly.stylus_axis(), &normal),
+    })
+}
+
+/// Eq 9 and 10 through the device mapping: the god-object spring pulling the HIP towards
+/// the proxy, with the stiffness of the contact angle and the velocity coefficient.
+fn tip_force(scene: &HapticScene, c: &TipContact, proxy: &Point, hip: &Point, speed: f64) -> Vector {
+    let s = scene.stiffness;
+    let k_phys = contact_stiffness(c.theta, s.k_a, s.k_r);
+    let k_dev = scene.device.map_stiffness(k_phys, s.k_a, s.k_r);
+    let k_v = scene.velocity_law.coefficient(speed);
+    (proxy - hip) * (k_dev * k_v)
+}
+
+/// Magnetic points and lines (eq 11, 12) and the constraint plane spring.
+fn guidance_force(scene: &HapticScene, hip: &Point) -> Vector {
+    let m = &scene.magnet_params;
+    let mut f = Vector::zeros();
+    for p in &scene.magnetic_points {
+        f += magnetic_point_force(hip, p, m.point_gain, m.point_radius);
+    }
+    for (a, b) in &scene.magnetic_lines {
+        f += magnetic_line_force(hip, a, b, m.line_gain, m.line_radius);
+    }
+    if let Some(c) = &scene.constraint {
+        f += c.force(hip);
+    }
+    f
+}

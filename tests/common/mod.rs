@@ -1,0 +1,121 @@
+//! Shared test fixtures: scenes built straight from meshes, and paths to test data.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use hvcmm::device::DeviceSample;
+use hvcmm::geometry::part::Part;
+use hvcmm::geometry::Mesh;
+use hvcmm::haptics::HapticScene;
+use hvcmm::machine::{AssemblyTemplate, Catalog, HeadAngles};
+use hvcmm::math::{Isometry, Point, Vector};
+
+/// A scene over `mesh` placed with the identity pose (part frame = machine frame), the
+/// table top at z = 0, the catalog's default probe at head angles `a`, `b`.
+pub fn scene(mesh: Mesh, a: f64, b: f64) -> HapticScene {
+    let catalog = Catalog::bundled();
+    let machine = catalog.machine(None).expect("bundled machine");
+    let spec = catalog.default_assembly();
+    let head = HeadAngles::new(a, b).expect("head angles");
+    let assembly = AssemblyTemplate::new(&spec, head, &machine);
+    HapticScene::new(Arc::new(Part::new(mesh)), Isometry::identity(), 0.0, assembly)
+}
+
+pub fn sample(t: f64, p: Point, v: Vector, buttons: u32) -> DeviceSample {
+    DeviceSample { t, position: p, velocity: v, buttons }
+}
+
+/// `../shared/testdata/<rel>`, or `None` (with a note) where the folder is absent.
+pub fn testdata(rel: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/testdata").join(rel);
+    if p.exists() {
+        Some(p)
+    } else {
+        eprintln!("note: {} not found; test skipped", p.display());
+        None
+    }
+}
+
+/// Brute-force distance from `p` to the mesh, and the nearest triangle and its barycentric
+/// coordinates (an independent reference for the BVH queries).
+pub fn brute_closest(mesh: &Mesh, p: &Point) -> (f64, usize, [f64; 3]) {
+    let mut best = (f64::INFINITY, 0, [0.0; 3]);
+    for i in 0..mesh.triangles.len() {
+        let [a, b, c] = mesh.triangle(i);
+        let (q, bary) = closest_on_triangle(p, &a, &b, &c);
+        let d = (p - q).norm();
+        if d < best.0 {
+            best = (d, i, bary);
+        }
+    }
+    best
+}
+
+/// Closest point on triangle abc (Ericson 5.1.5) and its barycentric coordinates.
+pub fn closest_on_triangle(p: &Point, a: &Point, b: &Point, c: &Point) -> (Point, [f64; 3]) {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(&ap);
+    let d2 = ac.dot(&ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return (*a, [1.0, 0.0, 0.0]);
+    }
+    let bp = p - b;
+    let d3 = ab.dot(&bp);
+    let d4 = ac.dot(&bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return (*b, [0.0, 1.0, 0.0]);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return (a + ab * v, [1.0 - v, v, 0.0]);
+    }
+    let cp = p - c;
+    let d5 = ab.dot(&cp);
+    let d6 = ac.dot(&cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return (*c, [0.0, 0.0, 1.0]);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return (a + ac * w, [1.0 - w, 0.0, w]);
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (b + (c - b) * w, [0.0, 1.0 - w, w]);
+    }
+    let denom = 1.0 / (va + vb + vc);
+    let v = vb * denom;
+    let w = vc * denom;
+    (a + ab * v + ac * w, [1.0 - v - w, v, w])
+}
+
+/// A tiny deterministic PRNG (xorshift64*).
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    /// Uniform in [lo, hi).
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+    pub fn unit_vector(&mut self) -> Vector {
+        loop {
+            let v = Vector::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
+            let n = v.norm();
+            if n > 0.1 && n <= 1.0 {
+                return v / n;
+            }
+        }
+    }
+}
