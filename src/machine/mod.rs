@@ -6,7 +6,13 @@ pub mod catalog;
 pub mod frame;
 pub mod head;
 
-pub use assembly::{AssemblyTemplate, Component, ComponentShape, PosedComponent};
-pub use catalog::Catalog;
-pub use frame::MachineFrame;
+pub use assembly::{
+    to_parry, AssemblyTemplate, Component, ComponentShape, PosedAssembly, PosedComponent,
+    MAX_COMPONENTS,
+};
+pub use catalog::{
+    Catalog, CatalogError, ExtensionSpec, HeadSpec, MachineSpec, ProbeAssemblySpec, ProbeSpec,
+    StylusSpec,
+};
+pub use frame::{FramePart, MachineFrame};
 pub use head::HeadAngles;
