@@ -372,7 +372,6 @@ fn capsule_filling(
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -383,7 +382,11 @@ mod tests {
     fn bundled_with_extension() -> (ProbeAssemblySpec, MachineFrame) {
         let c = Catalog::bundled();
         let spec = c
-            .assembly(&c.probes[0].name, &c.styli[0].name, Some(&c.extensions[0].name))
+            .assembly(
+                &c.probes[0].name,
+                &c.styli[0].name,
+                Some(&c.extensions[0].name),
+            )
             .unwrap();
         (spec, c.machine(None).unwrap())
     }
@@ -419,7 +422,13 @@ mod tests {
         let expected = [
             (Component::Tip, rt, rt, -rt, rt),
             (Component::Stylus, rs, rs, rt - rs, l + rs),
-            (Component::Extension, ext.diameter / 2.0, ext.diameter / 2.0, l, p0),
+            (
+                Component::Extension,
+                ext.diameter / 2.0,
+                ext.diameter / 2.0,
+                l,
+                p0,
+            ),
             (
                 Component::ProbeBody,
                 spec.probe.body_diameter / 2.0,
@@ -448,9 +457,18 @@ mod tests {
         for (c, (kind, hx, hy, z0, z1)) in comps.iter().zip(expected) {
             let bb = aabb(c);
             assert_eq!(c.component, kind);
-            assert!(close(bb.mins.x, -hx) && close(bb.maxs.x, hx), "{kind} x {bb:?}");
-            assert!(close(bb.mins.y, -hy) && close(bb.maxs.y, hy), "{kind} y {bb:?}");
-            assert!(close(bb.mins.z, z0) && close(bb.maxs.z, z1), "{kind} z {bb:?}");
+            assert!(
+                close(bb.mins.x, -hx) && close(bb.maxs.x, hx),
+                "{kind} x {bb:?}"
+            );
+            assert!(
+                close(bb.mins.y, -hy) && close(bb.maxs.y, hy),
+                "{kind} y {bb:?}"
+            );
+            assert!(
+                close(bb.mins.z, z0) && close(bb.maxs.z, z1),
+                "{kind} z {bb:?}"
+            );
         }
         assert!((t.stylus_axis() - Vector::z()).norm() < 1e-12);
         assert!((t.pivot_offset() - Vector::z() * pivot).norm() < 1e-9);
@@ -493,13 +511,20 @@ mod tests {
         for c in &comps[5..] {
             let bb = aabb(c);
             let centre = bb.center();
-            assert!(close(centre.x, 0.0) && close(centre.y, pivot.y), "{}", c.component);
+            assert!(
+                close(centre.x, 0.0) && close(centre.y, pivot.y),
+                "{}",
+                c.component
+            );
             assert!(bb.mins.z >= pivot.z + rk - 1e-9, "{}", c.component);
         }
         let housing = aabb(&comps[5]);
         let rh = spec.head.housing_diameter / 2.0;
         assert!(close(housing.maxs.x - housing.mins.x, 2.0 * rh));
-        assert!(close(housing.maxs.z - housing.mins.z, spec.head.housing_length));
+        assert!(close(
+            housing.maxs.z - housing.mins.z,
+            spec.head.housing_length
+        ));
         let ram = aabb(&comps[6]);
         assert!(close(ram.maxs.z - ram.mins.z, machine.ram_length()));
         assert!(close(ram.mins.z, housing.maxs.z));
@@ -522,8 +547,9 @@ mod tests {
                     // Tip ball pressed 1 µm into the plane.
                     let posed = t.posed_at(&Point::new(12.0, -7.0, rt - 1e-3));
                     let (tip_pose, tip) = to_parry(&posed.components()[0]);
-                    assert!(query::intersection_test(&tip_pose, &*tip, &plane_pose, &*plane)
-                        .unwrap());
+                    assert!(
+                        query::intersection_test(&tip_pose, &*tip, &plane_pose, &*plane).unwrap()
+                    );
                     let shaft = &posed.components()[1];
                     assert_eq!(shaft.component, Component::Stylus);
                     let (pose, shape) = to_parry(shaft);
@@ -576,7 +602,11 @@ mod tests {
                     .fold(f64::INFINITY, f64::min)
             };
             for c in comps {
-                assert!((c.lowest_z() - aabb(c).mins.z).abs() < 1e-9, "{}", c.component);
+                assert!(
+                    (c.lowest_z() - aabb(c).mins.z).abs() < 1e-9,
+                    "{}",
+                    c.component
+                );
             }
             assert!((posed.lowest_z(false) - parry_min(0)).abs() < 1e-9);
             assert!((posed.lowest_z(true) - parry_min(1)).abs() < 1e-9);

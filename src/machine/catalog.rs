@@ -165,10 +165,12 @@ impl Catalog {
             column: e.span.start.col,
             message: e.code.to_string(),
         })?;
-        catalog.validate().map_err(|message| CatalogError::Invalid {
-            path: path.to_path_buf(),
-            message,
-        })?;
+        catalog
+            .validate()
+            .map_err(|message| CatalogError::Invalid {
+                path: path.to_path_buf(),
+                message,
+            })?;
         Ok(catalog)
     }
 
@@ -301,11 +303,14 @@ impl Catalog {
     pub fn machine(&self, name: Option<&str>) -> Result<MachineFrame, CatalogError> {
         let spec = match name {
             Some(n) => find("machine", &self.machines, n, |m| &m.name)?,
-            None => self.machines.first().ok_or_else(|| CatalogError::UnknownName {
-                kind: "machine",
-                name: "(default)".into(),
-                known: Vec::new(),
-            })?,
+            None => self
+                .machines
+                .first()
+                .ok_or_else(|| CatalogError::UnknownName {
+                    kind: "machine",
+                    name: "(default)".into(),
+                    known: Vec::new(),
+                })?,
         };
         Ok(MachineFrame::new(spec))
     }
@@ -453,7 +458,9 @@ mod tests {
     fn unknown_names_list_the_known_ones() {
         let c = Catalog::bundled();
         let s = &c.styli[1].name;
-        let ok = c.assembly("tp200 sf", s, Some(&c.extensions[0].name)).unwrap();
+        let ok = c
+            .assembly("tp200 sf", s, Some(&c.extensions[0].name))
+            .unwrap();
         assert_eq!(ok.probe.name, "TP200 SF");
         assert_eq!(&ok.stylus.name, s);
         assert_eq!(ok.extension.as_ref(), Some(&c.extensions[0]));
