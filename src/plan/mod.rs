@@ -105,7 +105,11 @@ impl Plan {
 
     /// Appends a measuring point: normalises `normal`, computes the offset point
     /// `point + approach · n` and returns the point's 1-based sequence number.
-    pub fn add_measuring_point(&mut self, point: Point, normal: Vector) -> Result<usize, PlanError> {
+    pub fn add_measuring_point(
+        &mut self,
+        point: Point,
+        normal: Vector,
+    ) -> Result<usize, PlanError> {
         if !(self.approach.is_finite() && self.approach > 0.0) {
             return Err(PlanError::BadApproach(self.approach));
         }
@@ -216,7 +220,11 @@ pub(crate) mod tests {
                 rng.range(-500.0, 500.0),
                 rng.range(-500.0, 500.0),
             );
-            let n = Vector::new(rng.range(-3.0, 3.0), rng.range(-3.0, 3.0), rng.range(-3.0, 3.0));
+            let n = Vector::new(
+                rng.range(-3.0, 3.0),
+                rng.range(-3.0, 3.0),
+                rng.range(-3.0, 3.0),
+            );
             plan.add_measuring_point(p, n).unwrap();
             let mp = &plan.points[0];
             assert_eq!(mp.point, p);
