@@ -537,7 +537,7 @@ mod tests {
         let plane_pose = Isometry::translation(0.0, 0.0, -500.0);
         let plane = SharedShape::cuboid(5000.0, 5000.0, 500.0); // top face z = 0
         for stylus in &c.styli {
-            let spec = c.assembly("TP20 SF", &stylus.name, None).unwrap();
+            let spec = c.assembly("TP20", &stylus.name, None).unwrap();
             let rt = stylus.tip_diameter / 2.0;
             let rs = stylus.shaft_diameter / 2.0;
             for step in 0..=12 {

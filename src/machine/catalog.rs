@@ -464,14 +464,14 @@ mod tests {
         assert_eq!(ok.probe.name, "TP200 SF");
         assert_eq!(&ok.stylus.name, s);
         assert_eq!(ok.extension.as_ref(), Some(&c.extensions[0]));
-        let err = c.assembly("TP20 SF", "no such stylus", None).unwrap_err();
+        let err = c.assembly("TP20", "no such stylus", None).unwrap_err();
         let msg = err.to_string();
         assert!(msg.contains("no such stylus"), "{msg}");
         for known in c.stylus_names() {
             assert!(msg.contains(known), "{msg} lacks {known}");
         }
         assert!(c.assembly("TP99", s, None).is_err());
-        assert!(c.assembly("TP20 SF", s, Some("nope")).is_err());
+        assert!(c.assembly("TP20", s, Some("nope")).is_err());
         assert!(c.machine(Some("nope")).is_err());
     }
 }

@@ -3,6 +3,8 @@
 //! the guiding path; MPs, OPs and the lines between them are the "magnetic" snap targets
 //! of the editor.
 
+pub mod capture;
+
 use crate::geometry::{pose::PartPose, Units};
 use crate::machine::HeadAngles;
 use crate::math::{tuple3, Point, Vector};

@@ -3,6 +3,8 @@
 //! haptic device.
 
 pub mod script;
+pub mod runner;
+pub mod trace;
 pub mod trajectory;
 
 pub use script::{Script, ScriptError, Step};

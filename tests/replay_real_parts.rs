@@ -1,0 +1,112 @@
+//! Scripted touches on real parts from ../shared/testdata: every captured MP lies on the
+//! mesh (≤ 1 µm, by brute force over all triangles), its normal is within 0.5° of the
+//! touched facet's, and its OP is offset exactly along it.
+
+mod common;
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use common::{brute_closest, testdata, Rng};
+use hvcmm::geometry::load::load_mesh;
+use hvcmm::geometry::{Mesh, Units};
+use hvcmm::math::{Point, Vector};
+use hvcmm::replay::runner::replay;
+use hvcmm::replay::Script;
+
+const TIP_RADIUS: f64 = 1.0; // the default stylus, M2-2x20
+
+/// Writes a script that touches `count` random upward-facing facets of `mesh` head-on.
+fn touch_script(part: &Path, units: Units, mesh: &Mesh, count: usize, seed: u64) -> String {
+    let bb = mesh.aabb().unwrap();
+    let safe = bb.max.z + 40.0;
+    let mut rng = Rng(seed);
+    let mut steps = String::new();
+    let mut start = None;
+    let mut made = 0;
+    let min_area = 4.0 * std::f64::consts::PI * TIP_RADIUS * TIP_RADIUS;
+    for _ in 0..100_000 {
+        if made == count {
+            break;
+        }
+        let i = (rng.next_u64() % mesh.triangles.len() as u64) as usize;
+        let [a, b, c] = mesh.triangle(i);
+        let cross = (b - a).cross(&(c - a));
+        if cross.norm() / 2.0 < min_area {
+            continue;
+        }
+        let n = cross.normalize();
+        if n.z < 0.3 {
+            continue;
+        }
+        let centroid = Point::from((a.coords + b.coords + c.coords) / 3.0);
+        let above = centroid + n * (TIP_RADIUS + 8.0);
+        let press = centroid + n * (TIP_RADIUS - 0.4);
+        let high = Point::new(above.x, above.y, safe);
+        start.get_or_insert(high);
+        let p = |q: Point| format!("({:.9}, {:.9}, {:.9})", q.x, q.y, q.z);
+        let _ = write!(
+            steps,
+            "Move(to: {h}, speed: 300.0), Move(to: {a}, speed: 200.0), Move(to: {p}, speed: 20.0), Hold(ms: 30), Click, Move(to: {a}, speed: 100.0), Move(to: {h}, speed: 300.0),\n",
+            h = p(high),
+            a = p(above),
+            p = p(press)
+        );
+        made += 1;
+    }
+    let s = start.unwrap();
+    format!(
+        "Script(part: {:?}, units: {:?}, start: ({}, {}, {}), steps: [\n{}])",
+        part.display().to_string(),
+        units.name(),
+        s.x,
+        s.y,
+        s.z,
+        steps
+    )
+}
+
+fn check_part(rel: &str, units: Units, count: usize) {
+    let Some(path) = testdata(rel) else { return };
+    let mesh = load_mesh(&path, units).unwrap().mesh;
+    let text = touch_script(&path, units, &mesh, count, 7 + count as u64);
+    let script_path = std::env::temp_dir().join("hvcmm_touch_script.ron");
+    let script = Script::parse(&text, &script_path).unwrap();
+    let (plan, _trace, report) = replay(&script, &script_path).unwrap();
+    assert!(
+        plan.points.len() * 10 >= count * 7,
+        "{rel}: only {} of {count} touches captured: {:?}",
+        plan.points.len(),
+        report.refusals
+    );
+    let mut interior = 0;
+    for (k, mp) in plan.points.iter().enumerate() {
+        let (d, tri, bary) = brute_closest(&mesh, &mp.point);
+        assert!(d <= 1e-6, "{rel} MP{}: {d} mm from the surface", k + 1);
+        assert!((mp.normal.norm() - 1.0).abs() < 1e-12);
+        let expected = mp.point + mp.normal * plan.approach;
+        assert!((mp.offset_point - expected).norm() < 1e-9, "{rel} MP{}: OP not offset", k + 1);
+        if bary.iter().all(|&w| w > 1e-6) {
+            interior += 1;
+            let facet: Vector = mesh.facet_normal(tri).unwrap();
+            let angle = mp.normal.dot(&facet).abs().min(1.0).acos().to_degrees();
+            assert!(angle <= 0.5, "{rel} MP{}: normal {angle}° off its facet", k + 1);
+        }
+    }
+    assert!(interior * 10 >= plan.points.len() * 7, "{rel}: {interior} interior contacts of {}", plan.points.len());
+}
+
+#[test]
+fn nist_simple_part() {
+    check_part("nist/ipp_simple.stl", Units::Mm, 20);
+}
+
+#[test]
+fn rear_case_housing() {
+    check_part("parts/rear_case.stl", Units::Mm, 20);
+}
+
+#[test]
+fn feature_block_in_inches() {
+    check_part("parts/featuretype.stl", Units::In, 15);
+}
