@@ -1,1 +1,398 @@
+//! Loading a part file (binary STL, ASCII STL, OBJ) into an indexed [`Mesh`] in millimetres.
+//!
+//! The format parsers ([`super::stl`], [`super::obj`]) feed triangles, already scaled to
+//! millimetres, into a [`MeshBuilder`], which merges exactly equal vertices, drops
+//! degenerate triangles and, at the end, counts open and non-manifold edges.
+//!
+//! Two choices, both checked against the real parts in `testdata/parts`:
+//! - Coordinates with |x| < [`SNAP_TO_ZERO_MM`] become exactly 0 before merging. CAD
+//!   exporters write zero as `±1e-17` noise; without the snap, closed parts such as
+//!   `featuretype.stl` would show hundreds of false boundary edges.
+//! - Edges are counted over the kept triangles plus the dropped zero-area triangles whose
+//!   three corners are distinct vertices: such a sliver closes a zero-width crack, so a
+//!   closed part whose slivers are dropped still counts as closed. Triangles with a
+//!   repeated vertex are points or segments and have no edges.
+
+use super::error::{LoadError, LoadWarning, Location, ParseError};
+use super::{obj, stl, Mesh, Units};
+use crate::math::Point;
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::hash::{BuildHasherDefault, Hash, Hasher};
+use std::path::Path;
+
+/// The file format a part was read from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    BinaryStl,
+    AsciiStl,
+    Obj,
+}
+
+impl Format {
+    /// Human-readable name ("binary STL", ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::BinaryStl => "binary STL",
+            Format::AsciiStl => "ASCII STL",
+            Format::Obj => "OBJ",
+        }
+    }
+}
+
+/// A loaded part mesh together with what the loader found on the way.
+#[derive(Clone, Debug)]
+pub struct LoadedMesh {
+    /// The indexed mesh, in millimetres, without degenerate triangles.
+    pub mesh: Mesh,
+    pub format: Format,
+    /// The unit the file was read in (coordinates were multiplied by `units.to_mm()`).
+    pub units: Units,
+    /// Triangles in the file (after splitting polygons into triangles).
+    pub source_triangles: usize,
+    /// Triangles dropped for zero area or a repeated vertex.
+    pub degenerate_dropped: usize,
+    /// Edges used by exactly one triangle (kept ones and zero-area slivers, see the
+    /// module docs).
+    pub boundary_edges: usize,
+    /// Edges used by more than two triangles (same counting).
+    pub non_manifold_edges: usize,
+    pub warnings: Vec<LoadWarning>,
+}
+
+/// Reads and loads a part file. `.obj` (any case) is read as OBJ, anything else as STL
+/// (binary or ASCII, told apart by content and size).
+pub fn load_mesh(path: &Path, units: Units) -> Result<LoadedMesh, LoadError> {
+    let bytes = std::fs::read(path).map_err(|e| LoadError {
+        file: path.to_path_buf(),
+        location: Location::Whole,
+        message: format!("cannot read the file: {e}"),
+    })?;
+    load_mesh_bytes(path, &bytes, units)
+}
+
+/// Loads a part from bytes already in memory; `name` picks the format (`.obj`, any case,
+/// is OBJ, else STL) and is the file name errors report.
+pub fn load_mesh_bytes(name: &Path, bytes: &[u8], units: Units) -> Result<LoadedMesh, LoadError> {
+    let is_obj = name
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("obj"));
+    let parsed = if is_obj {
+        obj::parse(bytes, units.to_mm())
+    } else {
+        stl::parse(bytes, units.to_mm())
+    };
+    parsed
+        .and_then(|p| p.finish(units))
+        .map_err(|(location, message)| LoadError {
+            file: name.to_path_buf(),
+            location,
+            message,
+        })
+}
+
+impl LoadedMesh {
+    /// Multi-line description for `hvcmm info PART`.
+    pub fn summary(&self, path: &Path) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "file:      {}", path.display());
+        let _ = writeln!(s, "format:    {}", self.format.name());
+        let _ = writeln!(
+            s,
+            "triangles: {} kept / {} in file",
+            self.mesh.triangles.len(),
+            self.source_triangles
+        );
+        let _ = writeln!(s, "vertices:  {}", self.mesh.vertices.len());
+        let _ = writeln!(
+            s,
+            "units:     {} (x {} to mm)",
+            self.units,
+            self.units.to_mm()
+        );
+        if let Some(bb) = self.mesh.aabb() {
+            let size = bb.extents();
+            let _ = writeln!(
+                s,
+                "bbox min:  ({:.4}, {:.4}, {:.4}) mm",
+                bb.min.x, bb.min.y, bb.min.z
+            );
+            let _ = writeln!(
+                s,
+                "bbox max:  ({:.4}, {:.4}, {:.4}) mm",
+                bb.max.x, bb.max.y, bb.max.z
+            );
+            let _ = writeln!(
+                s,
+                "size:      {:.4} x {:.4} x {:.4} mm",
+                size.x, size.y, size.z
+            );
+        }
+        if self.warnings.is_empty() {
+            let _ = writeln!(s, "warnings:  none (closed, manifold)");
+        }
+        for w in &self.warnings {
+            let _ = writeln!(s, "warning:   {w}");
+        }
+        s
+    }
+}
+
+/// What a format parser hands back: the triangles it read, plus its own warnings.
+pub(crate) struct Parsed {
+    pub builder: MeshBuilder,
+    pub format: Format,
+    pub warnings: Vec<LoadWarning>,
+}
+
+impl Parsed {
+    /// Counts edges, adds the mesh-quality warnings, and rejects empty meshes.
+    fn finish(self, units: Units) -> Result<LoadedMesh, ParseError> {
+        let Parsed {
+            builder,
+            format,
+            mut warnings,
+        } = self;
+        if builder.source_triangles == 0 {
+            return Err((Location::Whole, "the file contains no triangles".into()));
+        }
+        if builder.triangles.is_empty() {
+            return Err((
+                Location::Whole,
+                format!(
+                    "all {} triangles are degenerate (zero area): nothing left to load",
+                    builder.source_triangles
+                ),
+            ));
+        }
+        let (boundary_edges, non_manifold_edges) =
+            count_edges(&[&builder.triangles, &builder.slivers]);
+        let mut builder = builder;
+        builder.drop_unused_vertices();
+        if builder.degenerate > 0 {
+            warnings.push(LoadWarning::DegenerateDropped(builder.degenerate));
+        }
+        if boundary_edges > 0 {
+            warnings.push(LoadWarning::OpenMesh { boundary_edges });
+        }
+        if non_manifold_edges > 0 {
+            warnings.push(LoadWarning::NonManifold {
+                edges: non_manifold_edges,
+            });
+        }
+        Ok(LoadedMesh {
+            mesh: Mesh {
+                vertices: builder.vertices,
+                triangles: builder.triangles,
+            },
+            format,
+            units,
+            source_triangles: builder.source_triangles,
+            degenerate_dropped: builder.degenerate,
+            boundary_edges,
+            non_manifold_edges,
+            warnings,
+        })
+    }
+}
+
+/// Number of edges used by exactly one triangle and by more than two, over all `groups`.
+fn count_edges(groups: &[&[[u32; 3]]]) -> (usize, usize) {
+    let total: usize = groups.iter().map(|g| g.len()).sum();
+    let mut edges: Vec<u64> = Vec::with_capacity(total.saturating_mul(3));
+    for &[a, b, c] in groups.iter().flat_map(|g| g.iter()) {
+        for (p, q) in [(a, b), (b, c), (c, a)] {
+            let (lo, hi) = if p < q { (p, q) } else { (q, p) };
+            edges.push((u64::from(lo) << 32) | u64::from(hi));
+        }
+    }
+    edges.sort_unstable();
+    let (mut boundary, mut non_manifold) = (0, 0);
+    for run in edges.chunk_by(|x, y| x == y) {
+        match run.len() {
+            1 => boundary += 1,
+            2 => {}
+            _ => non_manifold += 1,
+        }
+    }
+    (boundary, non_manifold)
+}
+
+/// File coordinates closer to zero than this (in mm, after scaling) are exactly zero.
+pub const SNAP_TO_ZERO_MM: f64 = 1e-9;
+
+/// Relative area threshold: a triangle is degenerate when |cross| < this · (longest edge)².
+const DEGENERATE_RELATIVE_AREA: f64 = 1e-12;
+
+/// Collects triangles, merging exactly equal vertices and dropping degenerate triangles.
+pub(crate) struct MeshBuilder {
+    scale: f64,
+    vertices: Vec<Point>,
+    lookup: HashMap<VertexKey, u32, BuildHasherDefault<MixHasher>>,
+    triangles: Vec<[u32; 3]>,
+    /// Dropped zero-area triangles with three distinct corners (counted for edges only).
+    slivers: Vec<[u32; 3]>,
+    source_triangles: usize,
+    degenerate: usize,
+}
+
+impl MeshBuilder {
+    /// A builder for coordinates in a unit of `scale` mm, with room for about `triangles`
+    /// triangles. Callers pass a count the input size bounds, never an unchecked header.
+    pub(crate) fn new(scale: f64, triangles: usize) -> Self {
+        let vertices = triangles / 2 + 16;
+        let mut lookup = HashMap::default();
+        lookup.reserve(vertices);
+        MeshBuilder {
+            scale,
+            vertices: Vec::with_capacity(vertices),
+            lookup,
+            triangles: Vec::with_capacity(triangles),
+            slivers: Vec::new(),
+            source_triangles: 0,
+            degenerate: 0,
+        }
+    }
+
+    /// A file coordinate converted to mm, or `None` if it is (or becomes) NaN or infinite.
+    /// Negative zero and values within [`SNAP_TO_ZERO_MM`] of zero become `0.0`, so that
+    /// such vertices merge.
+    #[inline]
+    pub(crate) fn to_mm(&self, raw: f64) -> Option<f64> {
+        let v = raw * self.scale;
+        if v.abs() < SNAP_TO_ZERO_MM {
+            Some(0.0)
+        } else {
+            v.is_finite().then_some(v)
+        }
+    }
+
+    /// Adds one triangle whose corners are finite and in mm (from [`Self::to_mm`]).
+    /// Degenerate triangles are counted and dropped.
+    pub(crate) fn push_triangle(&mut self, corners: [[f64; 3]; 3]) -> Result<(), String> {
+        self.source_triangles += 1;
+        let [p, q, r] = corners;
+        if p == q || q == r || r == p {
+            // `to_mm` output is never -0.0 or NaN, so `==` here is bitwise equality.
+            self.degenerate += 1;
+            return Ok(());
+        }
+        let tri = [self.vertex(p)?, self.vertex(q)?, self.vertex(r)?];
+        if is_zero_area(&corners) {
+            self.degenerate += 1;
+            self.slivers.push(tri);
+        } else {
+            self.triangles.push(tri);
+        }
+        Ok(())
+    }
+
+    /// Removes vertices that only dropped slivers used, renumbering the triangles.
+    fn drop_unused_vertices(&mut self) {
+        if self.slivers.is_empty() {
+            return;
+        }
+        let mut new_index = vec![u32::MAX; self.vertices.len()];
+        for t in &self.triangles {
+            for &v in t {
+                if let Some(slot) = new_index.get_mut(v as usize) {
+                    *slot = 0;
+                }
+            }
+        }
+        let mut next = 0u32;
+        let mut kept = Vec::with_capacity(self.vertices.len());
+        for (slot, p) in new_index.iter_mut().zip(&self.vertices) {
+            if *slot == 0 {
+                *slot = next;
+                next += 1;
+                kept.push(*p);
+            }
+        }
+        if kept.len() == self.vertices.len() {
+            return;
+        }
+        for t in &mut self.triangles {
+            for v in t.iter_mut() {
+                *v = new_index.get(*v as usize).copied().unwrap_or(*v);
+            }
+        }
+        self.vertices = kept;
+    }
+
+    #[inline]
+    fn vertex(&mut self, p: [f64; 3]) -> Result<u32, String> {
+        let key = VertexKey([p[0].to_bits(), p[1].to_bits(), p[2].to_bits()]);
+        let next = self.vertices.len();
+        match self.lookup.entry(key) {
+            std::collections::hash_map::Entry::Occupied(e) => Ok(*e.get()),
+            std::collections::hash_map::Entry::Vacant(e) => {
+                let index = u32::try_from(next)
+                    .map_err(|_| "more than 4294967295 distinct vertices".to_string())?;
+                e.insert(index);
+                self.vertices.push(Point::new(p[0], p[1], p[2]));
+                Ok(index)
+            }
+        }
+    }
+}
+
+/// True for a triangle with zero area, or area negligible next to its longest edge.
+#[inline]
+fn is_zero_area([a, b, c]: &[[f64; 3]; 3]) -> bool {
+    let sub = |p: &[f64; 3], q: &[f64; 3]| [p[0] - q[0], p[1] - q[1], p[2] - q[2]];
+    let dot = |u: &[f64; 3]| u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    let (e1, e2, e3) = (sub(b, a), sub(c, a), sub(c, b));
+    let cross = [
+        e1[1] * e2[2] - e1[2] * e2[1],
+        e1[2] * e2[0] - e1[0] * e2[2],
+        e1[0] * e2[1] - e1[1] * e2[0],
+    ];
+    let cross2 = dot(&cross);
+    let longest2 = dot(&e1).max(dot(&e2)).max(dot(&e3));
+    let limit = DEGENERATE_RELATIVE_AREA * longest2;
+    cross2 == 0.0 || cross2 < limit * limit
+}
+
+/// Bit patterns of a vertex's three coordinates (exact equality, `-0` already folded).
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct VertexKey([u64; 3]);
+
+impl Hash for VertexKey {
+    #[inline]
+    fn hash<H: Hasher>(&self, state: &mut H) {
+        state.write_u64(self.0[0]);
+        state.write_u64(self.0[1]);
+        state.write_u64(self.0[2]);
+    }
+}
+
+/// A small, fast multiply-rotate hasher (FxHash style) with a final avalanche, so that
+/// float bit patterns whose low bits are all zero (f32 widened to f64) still spread over
+/// the table.
+#[derive(Default)]
+struct MixHasher(u64);
+
+impl Hasher for MixHasher {
+    #[inline]
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    #[inline]
+    fn write_u64(&mut self, x: u64) {
+        self.0 = (self.0.rotate_left(5) ^ x).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    #[inline]
+    fn finish(&self) -> u64 {
+        let mut h = self.0;
+        h ^= h >> 33;
+        h = h.wrapping_mul(0xff51_afd7_ed55_8ccd);
+        h ^ (h >> 33)
+    }
+}
 
