@@ -396,3 +396,143 @@ impl Hasher for MixHasher {
     }
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::BTreeMap;
+
+    fn builder_with(tris: &[[[f64; 3]; 3]]) -> Parsed {
+        let mut b = MeshBuilder::new(1.0, tris.len());
+        for t in tris {
+            let t = t.map(|p| p.map(|c| b.to_mm(c).unwrap()));
+            b.push_triangle(t).unwrap();
+        }
+        Parsed {
+            builder: b,
+            format: Format::BinaryStl,
+            warnings: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn negative_zero_and_noise_merge_with_zero() {
+        let tris = [
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            [[-0.0, 1.0, 0.0], [1.0, -1e-17, 0.0], [1.0, 1.0, 2e-16]],
+        ];
+        let m = builder_with(&tris).finish(Units::Mm).unwrap();
+        assert_eq!(m.mesh.vertices.len(), 4);
+        assert_eq!(m.boundary_edges, 4);
+        assert!(m.mesh.vertices.iter().all(|p| p.iter().all(|c| c.to_bits() != (-0.0f64).to_bits())));
+    }
+
+    #[test]
+    fn zero_area_threshold_is_relative_to_the_longest_edge() {
+        let sliver = |h: f64| [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [500.0, h, 0.0]];
+        let good = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        // |cross| = 1000 h; limit 1e-12 · 1000² = 1e-6, so h = 1e-10 is degenerate.
+        let m = builder_with(&[sliver(1e-10), sliver(1e-8), good]).finish(Units::Mm).unwrap();
+        assert_eq!(m.degenerate_dropped, 1);
+        assert_eq!(m.mesh.triangles.len(), 2);
+    }
+
+    /// Brute force reference: count edges by coordinates over every source triangle with
+    /// three distinct corners.
+    fn reference_edges(tris: &[[[f64; 3]; 3]]) -> (usize, usize) {
+        let key = |p: [f64; 3]| p.map(|c| (c + 0.0).to_bits());
+        let mut count: BTreeMap<([u64; 3], [u64; 3]), usize> = BTreeMap::new();
+        for t in tris {
+            let k = t.map(key);
+            if k[0] == k[1] || k[1] == k[2] || k[0] == k[2] {
+                continue;
+            }
+            for (p, q) in [(k[0], k[1]), (k[1], k[2]), (k[2], k[0])] {
+                *count.entry((p.min(q), p.max(q))).or_default() += 1;
+            }
+        }
+        let boundary = count.values().filter(|&&c| c == 1).count();
+        let non_manifold = count.values().filter(|&&c| c > 2).count();
+        (boundary, non_manifold)
+    }
+
+    #[test]
+    fn edge_counts_match_brute_force_on_random_meshes() {
+        let mut state = 12345u64;
+        let mut next = move |n: u64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) % n
+        };
+        for _ in 0..50 {
+            // Corners on a 3x3x2 grid, so edges repeat, collinear slivers and repeats occur.
+            let mut tris = Vec::new();
+            let n = 1 + next(60);
+            for _ in 0..n {
+                let mut p = || [next(3) as f64, next(3) as f64, next(2) as f64];
+                tris.push([p(), p(), p()]);
+            }
+            let expected = reference_edges(&tris);
+            let expected_distinct_points = {
+                let mut pts: Vec<_> = tris
+                    .iter()
+                    .filter(|t| !is_zero_area(t))
+                    .flat_map(|t| t.iter().map(|p| p.map(f64::to_bits)))
+                    .collect();
+                pts.sort();
+                pts.dedup();
+                pts.len()
+            };
+            match builder_with(&tris).finish(Units::Mm) {
+                Ok(m) => {
+                    assert_eq!((m.boundary_edges, m.non_manifold_edges), expected);
+                    assert_eq!(m.mesh.vertices.len(), expected_distinct_points);
+                    assert_eq!(m.source_triangles, tris.len());
+                    for (i, t) in m.mesh.triangles.iter().enumerate() {
+                        assert!(t.iter().all(|&v| (v as usize) < m.mesh.vertices.len()));
+                        assert!(m.mesh.facet_normal(i).is_some());
+                    }
+                }
+                Err((loc, msg)) => {
+                    assert_eq!(loc, Location::Whole);
+                    assert!(tris.iter().all(is_zero_area), "{msg}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn summary_lists_the_facts() {
+        let tris = [
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 2.0, 0.0]],
+            [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]],
+        ];
+        let mut p = builder_with(&tris);
+        p.warnings.push(LoadWarning::TrailingBytes(3));
+        let m = p.finish(Units::In).unwrap();
+        let s = m.summary(Path::new("x/part.stl"));
+        for needle in [
+            "x/part.stl",
+            "binary STL",
+            "1 kept / 2 in file",
+            "vertices:  3",
+            "units:     in",
+            "1.0000 x 2.0000 x 0.0000 mm",
+            "3 trailing byte",
+            "1 degenerate",
+            "4 edge(s) belong to only one", // the sliver edges to (2, 0, 0) count
+        ] {
+            assert!(s.contains(needle), "{needle:?} missing in\n{s}");
+        }
+    }
+
+    #[test]
+    fn format_follows_the_extension_and_read_errors_name_the_file() {
+        let obj = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+        let m = load_mesh_bytes(Path::new("A.ObJ"), obj, Units::Mm).unwrap();
+        assert_eq!(m.format, Format::Obj);
+        assert!(load_mesh_bytes(Path::new("a.stl"), obj, Units::Mm).is_err());
+        let e = load_mesh(Path::new("/nonexistent/dir/part.stl"), Units::Mm).unwrap_err();
+        assert_eq!(e.location, Location::Whole);
+        assert!(e.to_string().starts_with("/nonexistent/dir/part.stl: cannot read"));
+    }
+}

@@ -137,3 +137,97 @@ fn resolve(token: &[u8], defined: usize, line_no: usize) -> Result<usize, ParseE
     }
     usize::try_from(resolved).map_err(|_| err(format!("vertex index {index} is out of range")))
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::geometry::error::{LoadError, Location};
+    use crate::geometry::load::{load_mesh_bytes, Format, LoadedMesh};
+    use crate::geometry::Units;
+    use std::path::Path;
+
+    fn load(text: &str) -> Result<LoadedMesh, LoadError> {
+        load_mesh_bytes(Path::new("part.OBJ"), text.as_bytes(), Units::Mm)
+    }
+
+    fn err_at(text: &str) -> (Location, String) {
+        let e = load(text).expect_err("should fail");
+        assert_eq!(e.file, Path::new("part.OBJ"));
+        (e.location, e.message)
+    }
+
+    const CUBE_VERTS: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
+
+    #[test]
+    fn quads_slashes_and_negative_indices() {
+        // A unit cube of six quads in every index form, the last two faces relative.
+        let text = format!(
+            "# cube\nmtllib x.mtl\no cube\n{CUBE_VERTS}vt 0 0\nvn 0 0 1\ng sides\ns off\nusemtl m\n\
+             f 1 4 3 2\nf 5/1 6/1 7/1 8/1\nf 1//1 2//1 6//1 5//1\nf 2/1/1 3/1/1 7/1/1 6/1/1\n\
+             f -5 -1 -2 -6\nf -8 -4 -1 -5 # left\nl 1 2\np 3\n"
+        );
+        let m = load(&text).unwrap();
+        assert_eq!(m.format, Format::Obj);
+        assert_eq!(m.source_triangles, 12);
+        assert_eq!(m.mesh.vertices.len(), 8);
+        assert_eq!((m.boundary_edges, m.non_manifold_edges), (0, 0), "{:?}", m.warnings);
+        // `f -5 -1 -2 -6` with 8 vertices is 4 8 7 3 (1-based): fan (4,8,7), (4,7,3).
+        let v = |i: usize| m.mesh.vertices[m.mesh.triangles[8][i] as usize];
+        assert_eq!([v(0), v(1), v(2)].map(|p| [p.x, p.y, p.z]), [[0., 1., 0.], [0., 1., 1.], [1., 1., 1.]]);
+    }
+
+    #[test]
+    fn pentagon_is_fanned() {
+        let m = load("v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv -1 1 0\nf 1 2 3 4 5\n").unwrap();
+        assert_eq!(m.mesh.triangles, vec![[0, 1, 2], [0, 2, 3], [0, 3, 4]]);
+    }
+
+    #[test]
+    fn bad_indices_name_the_line() {
+        let cases = [
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 0\n", 5, "index 0"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", 4, "index 4 is out of range: 3 vertices"),
+            ("v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n", 3, "index 3 is out of range"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\n# c\nf -1 -2 -4\n", 5, "index -4 is out of range"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", 4, "bad vertex index 'x'"),
+            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", 4, "face has 2"),
+            ("v 0 0 0\nv 1 0\n", 2, "2 coordinate"),
+            ("v 0 0 0\nv 1 NaN 0\n", 2, "NaN or infinite"),
+            ("v 0 0 0\nv inf 0 0\n", 2, "NaN or infinite"),
+            ("v 0 0 0\nbogus 1\n", 2, "unknown OBJ statement 'bogus'"),
+            ("v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 99999999999999999999\r\n", 4, "bad vertex index"),
+        ];
+        for (text, line, needle) in cases {
+            let (location, message) = err_at(text);
+            assert_eq!(location, Location::Line(line), "{message}");
+            assert!(message.contains(needle), "{message:?} lacks {needle:?}");
+            let shown = load(text).unwrap_err().to_string();
+            assert!(shown.starts_with(&format!("part.OBJ: line {line}: ")), "{shown}");
+        }
+    }
+
+    #[test]
+    fn continuation_lines_join_and_keep_numbering() {
+        let text = "v 0 0 0\nv 1 \\\n 0 0\nv 0 1 0\nf 1 2 \\\n3\nf 1 2 0\n";
+        let m = load(&text.replace("\nf 1 2 0\n", "\n")).unwrap();
+        assert_eq!(m.mesh.triangles.len(), 1);
+        assert_eq!(err_at(text).0, Location::Line(7));
+    }
+
+    #[test]
+    fn weights_crlf_and_units() {
+        let m = load_mesh_bytes(
+            Path::new("p.obj"),
+            b"v 0 0 0 1\r\nv 1 0 0 1\r\nv 0 1 0 1\r\nf 1 2 3\r\n",
+            Units::Cm,
+        )
+        .unwrap();
+        assert_eq!(m.mesh.vertices[1].x, 10.0);
+        assert_eq!(m.boundary_edges, 3);
+    }
+
+    #[test]
+    fn no_faces_fails() {
+        let e = load("v 0 0 0\n# nothing else\n").unwrap_err();
+        assert_eq!(e.location, Location::Whole);
+    }
+}
