@@ -1,1 +1,84 @@
+//! A part ready for queries: its mesh, unit facet normals and BVH.
+//!
+//! The queries themselves live in [`crate::geometry::query`].
 
+use super::bvh::Bvh;
+use super::mesh::{Aabb, Mesh};
+use crate::math::{Point, Vector};
+
+/// A part mesh with everything the servo-rate queries need, built once.
+#[derive(Clone, Debug)]
+pub struct Part {
+    mesh: Mesh,
+    normals: Vec<Vector>,
+    bvh: Bvh,
+    aabb: Aabb,
+}
+
+impl Part {
+    /// Builds the facet normals and the BVH. The mesh must satisfy [`Mesh`]'s invariants
+    /// (as the loaders guarantee); an empty mesh gives a part no query ever hits.
+    pub fn new(mesh: Mesh) -> Part {
+        let corners: Vec<[Point; 3]> = (0..mesh.triangles.len())
+            .map(|i| mesh.triangle(i))
+            .collect();
+        let normals = corners
+            .iter()
+            .map(|[a, b, c]| {
+                (b - a)
+                    .cross(&(c - a))
+                    .try_normalize(0.0)
+                    .unwrap_or_else(Vector::zeros)
+            })
+            .collect();
+        let bvh = Bvh::build(&corners);
+        let aabb = mesh.aabb().unwrap_or(Aabb {
+            min: Point::origin(),
+            max: Point::origin(),
+        });
+        Part {
+            mesh,
+            normals,
+            bvh,
+            aabb,
+        }
+    }
+
+    /// The mesh as given.
+    #[inline]
+    pub fn mesh(&self) -> &Mesh {
+        &self.mesh
+    }
+
+    /// Unit normal of triangle `tri` from its winding (counter-clockwise = front).
+    ///
+    /// Panics if `tri >= triangle_count()`, like slice indexing.
+    #[inline]
+    pub fn facet_normal(&self, tri: u32) -> Vector {
+        self.normals[tri as usize]
+    }
+
+    /// Bounding box of the mesh (a point at the origin for an empty mesh).
+    #[inline]
+    pub fn aabb(&self) -> Aabb {
+        self.aabb
+    }
+
+    /// Number of triangles.
+    #[inline]
+    pub fn triangle_count(&self) -> usize {
+        self.mesh.triangles.len()
+    }
+
+    /// The acceleration structure.
+    #[inline]
+    pub fn bvh(&self) -> &Bvh {
+        &self.bvh
+    }
+
+    /// Corners of triangle `tri`.
+    #[inline]
+    pub(crate) fn corners(&self, tri: u32) -> [Point; 3] {
+        self.mesh.triangle(tri as usize)
+    }
+}

@@ -1,1 +1,12 @@
 //! Exact, allocation-free geometric queries against a part.
+//!
+//! All of them walk the part's [`Bvh`](crate::geometry::bvh::Bvh) with a fixed-size stack
+//! and test triangles with the exact primitives in [`triangle`].
+
+pub mod closest_point;
+pub mod overlap;
+pub mod sphere_cast;
+pub mod triangle;
+
+pub use closest_point::{ClosestPoint, Feature};
+pub use sphere_cast::{SphereHit, TANGENT_TOLERANCE};

@@ -1,0 +1,94 @@
+//! Nearest surface point of a part to a point.
+
+use super::triangle::closest_point_on_triangle;
+use crate::geometry::bvh::TRAVERSAL_STACK;
+use crate::geometry::part::Part;
+use crate::math::Point;
+
+/// The feature of a triangle a closest point lies on. Edge `k` joins corner `k` and corner
+/// `k + 1 (mod 3)`; vertex `k` is corner `k`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Feature {
+    /// The triangle's interior.
+    Face,
+    /// Edge `k` (excluding its end points).
+    Edge(u8),
+    /// Corner `k`.
+    Vertex(u8),
+}
+
+/// Result of [`Part::closest_point`].
+#[derive(Clone, Copy, Debug)]
+pub struct ClosestPoint {
+    /// Index of the triangle the point lies on.
+    pub triangle: u32,
+    /// The nearest surface point.
+    pub point: Point,
+    /// Distance from the query point to `point`.
+    pub distance: f64,
+    /// Where on the triangle `point` lies.
+    pub feature: Feature,
+}
+
+impl Part {
+    /// Nearest surface point to `p` no farther than `max_distance` (`f64::INFINITY`
+    /// allowed), or `None` if there is none (or the input is not finite / negative).
+    ///
+    /// Ties go to the lowest triangle index, so the answer is the same on every call and
+    /// the same as a brute-force loop's. Allocation-free.
+    pub fn closest_point(&self, p: &Point, max_distance: f64) -> Option<ClosestPoint> {
+        if !(max_distance >= 0.0) || !p.coords.iter().all(|c| c.is_finite()) {
+            return None;
+        }
+        let nodes = self.bvh().nodes();
+        let root = nodes.first()?;
+        let mut best_d2 = max_distance * max_distance;
+        let mut best: Option<ClosestPoint> = None;
+        let mut stack = [(0u32, 0.0f64); TRAVERSAL_STACK];
+        stack[0] = (0, root.distance_squared(p));
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let (ni, nd2) = stack[sp];
+            if nd2 > best_d2 {
+                continue;
+            }
+            let node = &nodes[ni as usize];
+            if node.is_leaf() {
+                for &tri in self.bvh().leaf_triangles(node) {
+                    let (q, feature) = closest_point_on_triangle(p, &self.corners(tri));
+                    let d2 = (p - q).norm_squared();
+                    let better = match &best {
+                        None => d2 <= best_d2,
+                        Some(b) => d2 < best_d2 || (d2 == best_d2 && tri < b.triangle),
+                    };
+                    if better {
+                        best_d2 = d2;
+                        best = Some(ClosestPoint {
+                            triangle: tri,
+                            point: q,
+                            distance: d2.sqrt(),
+                            feature,
+                        });
+                    }
+                }
+                continue;
+            }
+            let (l, r) = (node.first, node.first + 1);
+            let dl = nodes[l as usize].distance_squared(p);
+            let dr = nodes[r as usize].distance_squared(p);
+            let (near, far) = if dl <= dr {
+                ((l, dl), (r, dr))
+            } else {
+                ((r, dr), (l, dl))
+            };
+            for (ni, d2) in [far, near] {
+                if d2 <= best_d2 {
+                    stack[sp] = (ni, d2);
+                    sp += 1;
+                }
+            }
+        }
+        best
+    }
+}

@@ -1,0 +1,215 @@
+//! Exact swept-sphere cast against a part: the haptic tip proxy's sweep.
+
+use super::triangle::{closest_point_on_triangle, inside_prism};
+use crate::geometry::bvh::TRAVERSAL_STACK;
+use crate::geometry::part::Part;
+use crate::math::{Point, Vector};
+
+/// Relative tolerance under which a motion counts as tangential, not approaching, for a
+/// sphere that already touches a triangle at `t = 0`: approaching means
+/// `motion · u < -TANGENT_TOLERANCE · |motion|` with `u` the unit vector from the
+/// closest point to the centre. It keeps a proxy resting at exactly `r` (up to rounding)
+/// free to slide; the most it lets the sphere sink per cast is `1e-10 · |motion|`.
+pub const TANGENT_TOLERANCE: f64 = 1e-10;
+
+/// Result of [`Part::cast_sphere`].
+#[derive(Clone, Copy, Debug)]
+pub struct SphereHit {
+    /// Fraction of the motion at which the sphere first touches, in `[0, 1]`.
+    pub t: f64,
+    /// Triangle touched.
+    pub triangle: u32,
+    /// Contact point on the surface.
+    pub point: Point,
+    /// Unit normal from the contact point towards the sphere centre at `t`.
+    pub normal: Vector,
+}
+
+/// One triangle's answer to a sphere cast (see [`cast_sphere_triangle`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TriangleHit {
+    /// Fraction of the motion, in `[0, 1]`.
+    pub t: f64,
+    /// Contact point on the triangle.
+    pub point: Point,
+    /// Unit normal from the contact point towards the centre.
+    pub normal: Vector,
+}
+
+/// Earliest `t ∈ [0, 1]` at which a sphere of `radius` whose centre moves from `start` by
+/// `motion` touches the (two-sided) triangle while approaching it; see
+/// [`Part::cast_sphere`] for the rules at `t = 0`.
+pub fn cast_sphere_triangle(
+    start: &Point,
+    motion: &Vector,
+    radius: f64,
+    tri: &[Point; 3],
+) -> Option<TriangleHit> {
+    let r2 = radius * radius;
+    let (q0, _) = closest_point_on_triangle(start, tri);
+    let w = start - q0;
+    let w2 = w.norm_squared();
+    if w2 <= r2 {
+        // Already touching: a hit now if approaching, else never (distance is convex).
+        let wn = w2.sqrt();
+        if wn > 0.0 && motion.dot(&w) < -TANGENT_TOLERANCE * motion.norm() * wn {
+            return Some(TriangleHit {
+                t: 0.0,
+                point: q0,
+                normal: w / wn,
+            });
+        }
+        return None;
+    }
+    let mut best: Option<TriangleHit> = None;
+    let mut consider = |t: f64, point: Point, normal: Vector| {
+        if t <= 1.0 && best.is_none_or(|b| t < b.t) {
+            best = Some(TriangleHit { t, point, normal });
+        }
+    };
+
+    // Face: the plane offset by r towards the start side, contact inside the triangle.
+    let n_raw = (tri[1] - tri[0]).cross(&(tri[2] - tri[0]));
+    if let Some(n) = n_raw.try_normalize(0.0) {
+        let h0 = n.dot(&(start - tri[0]));
+        let ns = if h0 >= 0.0 { n } else { -n };
+        let h = h0.abs();
+        let speed = -motion.dot(&ns);
+        if h > radius && speed > 0.0 {
+            let t = (h - radius) / speed;
+            if t <= 1.0 {
+                let c = start + motion * t;
+                let x = c - ns * radius;
+                if inside_prism(&x, tri, &n_raw) {
+                    consider(t, x, ns);
+                }
+            }
+        }
+    }
+
+    // Edges: ray against the infinite cylinder, contact within the edge.
+    for k in 0..3 {
+        let a = tri[k];
+        let e = tri[(k + 1) % 3] - a;
+        let ee = e.norm_squared();
+        let m = start - a;
+        let mp = m - e * (m.dot(&e) / ee);
+        let dp = motion - e * (motion.dot(&e) / ee);
+        if let Some(t) = first_root(dp.norm_squared(), mp.dot(&dp), mp.norm_squared() - r2) {
+            let c = start + motion * t;
+            let u = (c - a).dot(&e) / ee;
+            if (0.0..=1.0).contains(&u) {
+                let x = a + e * u;
+                if let Some(nrm) = (c - x).try_normalize(0.0) {
+                    consider(t, x, nrm);
+                }
+            }
+        }
+    }
+
+    // Vertices: ray against the sphere around each corner.
+    let a2 = motion.norm_squared();
+    for v in tri {
+        let m = start - v;
+        if let Some(t) = first_root(a2, m.dot(motion), m.norm_squared() - r2) {
+            let c = start + motion * t;
+            if let Some(nrm) = (c - v).try_normalize(0.0) {
+                consider(t, *v, nrm);
+            }
+        }
+    }
+    best
+}
+
+/// Smaller root of `a t² + 2 b t + c = 0` for a start outside (`c > 0`) and approaching
+/// (`b < 0`), when the roots are real and distinct; computed in the cancellation-free form
+/// `c / (-b + √(b² − a c))`, which stays finite when `a → 0`.
+#[inline]
+fn first_root(a: f64, b: f64, c: f64) -> Option<f64> {
+    if !(c > 0.0 && b < 0.0) {
+        return None;
+    }
+    let disc = b * b - a * c;
+    if !(disc > 0.0) {
+        return None;
+    }
+    let t = c / (-b + disc.sqrt());
+    t.is_finite().then_some(t)
+}
+
+impl Part {
+    /// Sweeps a sphere of `radius` whose centre moves from `start` to `start + motion`
+    /// and returns the first contact: the smallest `t ∈ [0, 1]` at which it touches a
+    /// triangle (either face) while approaching it.
+    ///
+    /// A triangle the sphere already overlaps at `t = 0` is a hit at `t = 0` only if the
+    /// motion takes the centre towards that triangle's closest point (beyond
+    /// [`TANGENT_TOLERANCE`]); otherwise it is ignored, as it cannot be hit later. A
+    /// zero-length or non-finite motion, or a negative radius, returns `None`. Ties go to
+    /// the lowest triangle index. Allocation-free.
+    pub fn cast_sphere(&self, start: &Point, motion: &Vector, radius: f64) -> Option<SphereHit> {
+        let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
+        if !(radius >= 0.0) || !finite(&start.coords) || !finite(motion) {
+            return None;
+        }
+        if motion.norm_squared() == 0.0 {
+            return None;
+        }
+        let nodes = self.bvh().nodes();
+        let root = nodes.first()?;
+        // Grow the boxes a hair so rounding in the slab test cannot prune a true contact.
+        let scale = start.coords.amax() + motion.amax() + radius;
+        let margin = radius + 1e-12 * scale + f64::MIN_POSITIVE;
+        let d = [motion.x, motion.y, motion.z];
+        let mut best: Option<SphereHit> = None;
+        let mut best_t = 1.0;
+        let mut stack = [(0u32, 0.0f64); TRAVERSAL_STACK];
+        let mut sp = 0;
+        if let Some(t) = root.segment_entry(start, &d, margin, best_t) {
+            stack[0] = (0, t);
+            sp = 1;
+        }
+        while sp > 0 {
+            sp -= 1;
+            let (ni, entry) = stack[sp];
+            if entry > best_t {
+                continue;
+            }
+            let node = &nodes[ni as usize];
+            if node.is_leaf() {
+                for &tri in self.bvh().leaf_triangles(node) {
+                    let Some(h) = cast_sphere_triangle(start, motion, radius, &self.corners(tri))
+                    else {
+                        continue;
+                    };
+                    let better = match &best {
+                        None => true,
+                        Some(b) => h.t < b.t || (h.t == b.t && tri < b.triangle),
+                    };
+                    if better {
+                        best_t = h.t;
+                        best = Some(SphereHit {
+                            t: h.t,
+                            triangle: tri,
+                            point: h.point,
+                            normal: h.normal,
+                        });
+                    }
+                }
+                continue;
+            }
+            let (l, r) = (node.first, node.first + 1);
+            let tl = nodes[l as usize].segment_entry(start, &d, margin, best_t);
+            let tr = nodes[r as usize].segment_entry(start, &d, margin, best_t);
+            let (near, far) = match (tl, tr) {
+                (Some(a), Some(b)) if b < a => (Some((r, b)), Some((l, a))),
+                _ => (tl.map(|t| (l, t)), tr.map(|t| (r, t))),
+            };
+            for (ni, t) in [far, near].into_iter().flatten() {
+                stack[sp] = (ni, t);
+                sp += 1;
+            }
+        }
+        best
+    }
+}
