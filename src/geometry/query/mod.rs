@@ -10,3 +10,8 @@ pub mod triangle;
 
 pub use closest_point::{ClosestPoint, Feature};
 pub use sphere_cast::{SphereHit, TANGENT_TOLERANCE};
+
+#[cfg(test)]
+mod test_support;
+#[cfg(test)]
+mod tests_brute;
