@@ -61,66 +61,213 @@ fn table() -> Vec<Expect> {
     let bb = |min: [f64; 3], max: [f64; 3]| Some((min, max));
     vec![
         // Binary with a plain header; inch part.
-        ok("featuretype.stl", B, In, 3476, (0, 0, 0), bb([-2.5, -1.25, 0.0], [2.5, 1.25, 1.375])),
+        ok(
+            "featuretype.stl",
+            B,
+            In,
+            3476,
+            (0, 0, 0),
+            bb([-2.5, -1.25, 0.0], [2.5, 1.25, 1.375]),
+        ),
         // Binary whose header starts with "solid": must not be read as ASCII.
-        ok("plate_holes.stl", B, Mm, 1252, (0, 0, 0), bb([0.0; 3], [203.2, 304.8, 12.7])),
+        ok(
+            "plate_holes.stl",
+            B,
+            Mm,
+            1252,
+            (0, 0, 0),
+            bb([0.0; 3], [203.2, 304.8, 12.7]),
+        ),
         // Binary with "solid idler_riser" header; inch. Has ±1e-17 noise for zero.
-        ok("idler_riser.stl", B, In, 1572, (0, 0, 0), bb([-0.078, 0.0, 0.0], [2.578, 2.953, 0.625])),
+        ok(
+            "idler_riser.stl",
+            B,
+            In,
+            1572,
+            (0, 0, 0),
+            bb([-0.078, 0.0, 0.0], [2.578, 2.953, 0.625]),
+        ),
         // ASCII, CRLF.
-        ok("tray_bottom_1002_ascii.stl", A, Mm, 4520, (0, 0, 0), bb([0.0, 0.0, -355.6], [355.6, 3.175, 0.0])),
+        ok(
+            "tray_bottom_1002_ascii.stl",
+            A,
+            Mm,
+            4520,
+            (0, 0, 0),
+            bb([0.0, 0.0, -355.6], [355.6, 3.175, 0.0]),
+        ),
         // Binary with "solid REAR_CASE" header.
-        ok("rear_case.stl", B, Mm, 18808, (0, 0, 0), bb([-39.7614, -16.0, -50.5625], [48.2528, 6.3012, 50.4117])),
+        ok(
+            "rear_case.stl",
+            B,
+            Mm,
+            18808,
+            (0, 0, 0),
+            bb([-39.7614, -16.0, -50.5625], [48.2528, 6.3012, 50.4117]),
+        ),
         // ASCII with 4 solid blocks that together are one closed body: all blocks load.
-        ok("flange_ascii_multisolid.stl", A, M, 6468, (0, 0, 0), bb([-0.026, -0.0275, -0.0238], [0.026, 0.0225, 0.0023])),
+        ok(
+            "flange_ascii_multisolid.stl",
+            A,
+            M,
+            6468,
+            (0, 0, 0),
+            bb([-0.026, -0.0275, -0.0238], [0.026, 0.0225, 0.0023]),
+        ),
         // 3 zero-area triangles dropped; still closed (slivers count for edges).
-        ok("exhaust_manifold_42400-IDGH.stl", B, Mm, 11036, (3, 0, 0), bb([122.379, 80.7816, 220.543], [134.439, 92.2344, 226.431])),
+        ok(
+            "exhaust_manifold_42400-IDGH.stl",
+            B,
+            Mm,
+            11036,
+            (3, 0, 0),
+            bb([122.379, 80.7816, 220.543], [134.439, 92.2344, 226.431]),
+        ),
         // SOURCES counts 5 "zero-area" triangles with an absolute tolerance; they are
         // slivers with area ~1e-9 mm² but height ~1e-6 · their length, above our relative
         // 1e-12 limit, so none is dropped (checked in `gears_slivers_are_kept`).
-        ok("gears_ascii_degenerate.stl", A, Mm, 19426, (0, 0, 0), bb([-25.85, -25.85, 0.0], [25.85, 25.85, 15.0])),
+        ok(
+            "gears_ascii_degenerate.stl",
+            A,
+            Mm,
+            19426,
+            (0, 0, 0),
+            bb([-25.85, -25.85, 0.0], [25.85, 25.85, 15.0]),
+        ),
         // 199,034 triangles on the PLY's 99,519 vertices.
         Expect {
             vertices: Some(99519),
-            ..ok("turbine_blade_vtkdata.stl", B, Mm, 199034, (0, 0, 0), bb([-10.9293, -5.9674, 106.086], [11.588, 9.0658, 148.86]))
+            ..ok(
+                "turbine_blade_vtkdata.stl",
+                B,
+                Mm,
+                199034,
+                (0, 0, 0),
+                bb([-10.9293, -5.9674, 106.086], [11.588, 9.0658, 148.86]),
+            )
         },
         // Largest real mesh: 20 bodies, 33 non-manifold edges, metres.
-        ok("drivaer_fastback_full_car.stl", B, M, 417114, (0, 0, 33), bb([-0.8158, -1.0149, 0.0], [3.7968, 1.0149, 1.4184])),
+        ok(
+            "drivaer_fastback_full_car.stl",
+            B,
+            M,
+            417114,
+            (0, 0, 33),
+            bb([-0.8158, -1.0149, 0.0], [3.7968, 1.0149, 1.4184]),
+        ),
         // OBJ with groups, open surfaces.
         Expect {
             vertices: Some(19097),
-            ..ok("propeller.obj", O, M, 37240, (0, 952, 0), bb([-0.0975, -0.061, -0.0975], [0.0975, 0.2, 0.0975]))
+            ..ok(
+                "propeller.obj",
+                O,
+                M,
+                37240,
+                (0, 952, 0),
+                bb([-0.0975, -0.061, -0.0975], [0.0975, 0.2, 0.0975]),
+            )
         },
         // ASCII, zero-thickness blades: open. Has ±1e-17 noise for zero.
-        ok("rushton_stirrer_ascii_open.stl", A, M, 1196, (0, 116, 0), bb([-0.175, -0.175, 0.05], [0.175, 0.175, 0.76])),
+        ok(
+            "rushton_stirrer_ascii_open.stl",
+            A,
+            M,
+            1196,
+            (0, 116, 0),
+            bb([-0.175, -0.175, 0.05], [0.175, 0.175, 0.76]),
+        ),
         // OBJ (with vn lines), closed. Unit not stated.
         Expect {
             vertices: Some(2877),
-            ..ok("fandisk.obj", O, Mm, 5750, (0, 0, 0), bb([-0.8727, -0.4537, -0.7904], [0.8181, 0.4104, 0.7662]))
+            ..ok(
+                "fandisk.obj",
+                O,
+                Mm,
+                5750,
+                (0, 0, 0),
+                bb([-0.8727, -0.4537, -0.7904], [0.8181, 0.4104, 0.7662]),
+            )
         },
         // Open bottom holes. Unit not stated.
-        ok("stanford_bunny.stl", B, Mm, 69451, (0, 223, 0), bb([-0.0947, -0.0588, 0.033], [0.061, 0.0619, 0.1873])),
+        ok(
+            "stanford_bunny.stl",
+            B,
+            Mm,
+            69451,
+            (0, 223, 0),
+            bb([-0.0947, -0.0588, 0.033], [0.061, 0.0619, 0.1873]),
+        ),
         // 56 zero-area triangles (all with a repeated vertex) are dropped. SOURCES' 20
         // non-manifold edges exist only when those collapsed triangles count as having
         // edges (checked in `spider_non_manifold_edges_come_from_collapsed_triangles`);
         // the kept mesh has none.
-        ok("spider_ascii_nonmanifold.stl", A, Mm, 1368, (56, 72, 0), bb([-3.1149, -4.0, -1.6493], [3.1149, 4.0, 1.6493])),
-        ok("spider_binary_nonmanifold.stl", B, Mm, 1368, (56, 72, 0), bb([-3.1149, -4.0, -1.6493], [3.1149, 4.0, 1.6493])),
+        ok(
+            "spider_ascii_nonmanifold.stl",
+            A,
+            Mm,
+            1368,
+            (56, 72, 0),
+            bb([-3.1149, -4.0, -1.6493], [3.1149, 4.0, 1.6493]),
+        ),
+        ok(
+            "spider_binary_nonmanifold.stl",
+            B,
+            Mm,
+            1368,
+            (56, 72, 0),
+            bb([-3.1149, -4.0, -1.6493], [3.1149, 4.0, 1.6493]),
+        ),
         // "solid" header and 1 trailing byte after 288 declared triangles: loads with a warning.
         Expect {
             trailing: 1,
-            ..ok("halfdonut_binary_trailing_byte.stl", B, Mm, 288, (0, 0, 0), bb([0.0; 3], [3.0, 0.5, 3.0]))
+            ..ok(
+                "halfdonut_binary_trailing_byte.stl",
+                B,
+                Mm,
+                288,
+                (0, 0, 0),
+                bb([0.0; 3], [3.0, 0.5, 3.0]),
+            )
         },
         // ASCII starting with a space, CRLF: must not be read as binary.
-        ok("cube_ascii_crlf_leading_space.stl", A, Mm, 12, (0, 0, 0), bb([0.0; 3], [2.0; 3])),
+        ok(
+            "cube_ascii_crlf_leading_space.stl",
+            A,
+            Mm,
+            12,
+            (0, 0, 0),
+            bb([0.0; 3], [2.0; 3]),
+        ),
         // Upper-case keywords, E-notation; a 100 mm cube in inches.
-        ok("block_ascii_uppercase.stl", A, In, 12, (0, 0, 0), bb([-1.9685; 3], [1.9685; 3])),
+        ok(
+            "block_ascii_uppercase.stl",
+            A,
+            In,
+            12,
+            (0, 0, 0),
+            bb([-1.9685; 3], [1.9685; 3]),
+        ),
         // 100 disconnected triangles: 300 vertices, every edge a boundary edge.
         Expect {
             vertices: Some(300),
-            ..ok("soup_disconnected_triangles.stl", B, Mm, 100, (0, 300, 0), bb([0.0024, 0.0025, 0.0061], [0.9998, 0.9991, 0.999]))
+            ..ok(
+                "soup_disconnected_triangles.stl",
+                B,
+                Mm,
+                100,
+                (0, 300, 0),
+                bb([0.0024, 0.0025, 0.0061], [0.9998, 0.9991, 0.999]),
+            )
         },
         // Planar slivers in 5 solid blocks, nonzero area each.
-        ok("multicollapse_slivers_ascii.stl", A, Mm, 13, (0, 7, 0), bb([-25.0, -25.3, 0.0], [22.0, 18.2, 0.0])),
+        ok(
+            "multicollapse_slivers_ascii.stl",
+            A,
+            Mm,
+            13,
+            (0, 7, 0),
+            bb([-25.0, -25.3, 0.0], [22.0, 18.2, 0.0]),
+        ),
     ]
 }
 
@@ -128,7 +275,14 @@ fn table() -> Vec<Expect> {
 /// part is a 100 x 100 x 50 mm block).
 fn nist_table() -> Vec<Expect> {
     vec![
-        ok("ipp_simple.stl", B, Mm, 4282, (0, 0, 0), Some(([0.0; 3], [100.0, 100.0, 50.0]))),
+        ok(
+            "ipp_simple.stl",
+            B,
+            Mm,
+            4282,
+            (0, 0, 0),
+            Some(([0.0; 3], [100.0, 100.0, 50.0])),
+        ),
         ok("dcx_test_part.stl", B, Mm, 158408, (0, 0, 0), None),
     ]
 }
@@ -162,10 +316,14 @@ fn check(dir: &str, e: &Expect) {
         want.push(LoadWarning::DegenerateDropped(e.degenerate));
     }
     if e.boundary > 0 {
-        want.push(LoadWarning::OpenMesh { boundary_edges: e.boundary });
+        want.push(LoadWarning::OpenMesh {
+            boundary_edges: e.boundary,
+        });
     }
     if e.non_manifold > 0 {
-        want.push(LoadWarning::NonManifold { edges: e.non_manifold });
+        want.push(LoadWarning::NonManifold {
+            edges: e.non_manifold,
+        });
     }
     assert_eq!(m.warnings, want, "{f}");
     if let Some((min, max)) = e.bbox {
@@ -175,12 +333,18 @@ fn check(dir: &str, e: &Expect) {
             for (got, want) in [(bb.min[k], min[k]), (bb.max[k], max[k])] {
                 let got = got / scale;
                 let tol = (1e-5 * want.abs()).max(6e-5);
-                assert!((got - want).abs() <= tol, "{f}: bbox axis {k}: {got} vs {want}");
+                assert!(
+                    (got - want).abs() <= tol,
+                    "{f}: bbox axis {k}: {got} vs {want}"
+                );
             }
         }
     }
     for t in &m.mesh.triangles {
-        assert!(t.iter().all(|&v| (v as usize) < m.mesh.vertices.len()), "{f}");
+        assert!(
+            t.iter().all(|&v| (v as usize) < m.mesh.vertices.len()),
+            "{f}"
+        );
     }
     let summary = m.summary(&path);
     assert!(summary.contains(e.file) && summary.contains(&format!("{} in file", e.triangles)));
@@ -214,7 +378,10 @@ fn nist_parts_load_watertight() {
     for entry in std::fs::read_dir(NIST).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().into_owned();
         if name.to_ascii_lowercase().ends_with(".stl") {
-            assert!(table.iter().any(|e| e.file == name), "{name} is not in the table");
+            assert!(
+                table.iter().any(|e| e.file == name),
+                "{name} is not in the table"
+            );
         }
     }
     for e in &table {
@@ -279,14 +446,20 @@ fn gears_slivers_are_kept() {
             (b - a).cross(&(c - a)).norm() / 2.0 < 1e-8
         })
         .count();
-    assert!(tiny >= 5, "SOURCES' 5 near-zero-area triangles should be kept, found {tiny}");
+    assert!(
+        tiny >= 5,
+        "SOURCES' 5 near-zero-area triangles should be kept, found {tiny}"
+    );
 }
 
 fn expect_byte_error(name: &Path, bytes: &[u8], byte: u64, needles: &[&str]) {
     let e = load_mesh_bytes(name, bytes, Mm).expect_err("should fail");
     assert_eq!(e.location, Location::Byte(byte), "{e}");
     let shown = e.to_string();
-    assert!(shown.starts_with(&format!("{}: byte {byte}: ", name.display())), "{shown}");
+    assert!(
+        shown.starts_with(&format!("{}: byte {byte}: ", name.display())),
+        "{shown}"
+    );
     for n in needles {
         assert!(e.message.contains(n), "{shown} lacks {n:?}");
     }
@@ -304,20 +477,37 @@ fn broken_variants_of_a_real_binary_file() {
 
     // Truncated inside a triangle, inside the count, and exactly after a triangle.
     for len in [84 + 50 * 100 + 17, 82, 84 + 50 * 1000] {
-        let needle = if len < 84 { "shorter than the 84-byte" } else { "truncated" };
+        let needle = if len < 84 {
+            "shorter than the 84-byte"
+        } else {
+            "truncated"
+        };
         expect_byte_error(&name, &good[..len], len as u64, &[needle]);
     }
     // Cut inside the all-text "solid plate_holes   ..." header, it reads as an ASCII
     // solid that never ends: still an error naming the file.
     let e = load_mesh_bytes(&name, &good[..60], Mm).unwrap_err();
-    assert!(e.to_string().starts_with(&format!("{}: ", name.display())), "{e}");
+    assert!(
+        e.to_string().starts_with(&format!("{}: ", name.display())),
+        "{e}"
+    );
     // Header count too small by 3: the size check reports both numbers.
     let mut miscount = good.clone();
     miscount[80..84].copy_from_slice(&((n - 3) as u32).to_le_bytes());
-    expect_byte_error(&name, &miscount, 84 + 50 * (n - 3), &["1249 triangles", "62684 bytes"]);
+    expect_byte_error(
+        &name,
+        &miscount,
+        84 + 50 * (n - 3),
+        &["1249 triangles", "62684 bytes"],
+    );
     // Header count too large by 1: the file is then truncated.
     miscount[80..84].copy_from_slice(&((n + 1) as u32).to_le_bytes());
-    expect_byte_error(&name, &miscount, good.len() as u64, &["1253 triangles", "truncated"]);
+    expect_byte_error(
+        &name,
+        &miscount,
+        good.len() as u64,
+        &["1253 triangles", "truncated"],
+    );
     // NaN and infinity patched into triangle 501, vertex 2, y.
     let at = 84 + 50 * 500 + 12 + 12 + 4;
     for bad in [f32::NAN, f32::NEG_INFINITY] {
@@ -331,7 +521,12 @@ fn broken_variants_of_a_real_binary_file() {
     let m = load_mesh_bytes(&name, &longer, Mm).unwrap();
     assert_eq!(m.warnings, vec![LoadWarning::TrailingBytes(49)]);
     longer.push(0);
-    expect_byte_error(&name, &longer, good.len() as u64, &["1252 triangles", "62734 bytes"]);
+    expect_byte_error(
+        &name,
+        &longer,
+        good.len() as u64,
+        &["1252 triangles", "62734 bytes"],
+    );
 }
 
 #[test]

@@ -396,7 +396,6 @@ impl Hasher for MixHasher {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -424,7 +423,11 @@ mod tests {
         let m = builder_with(&tris).finish(Units::Mm).unwrap();
         assert_eq!(m.mesh.vertices.len(), 4);
         assert_eq!(m.boundary_edges, 4);
-        assert!(m.mesh.vertices.iter().all(|p| p.iter().all(|c| c.to_bits() != (-0.0f64).to_bits())));
+        assert!(m
+            .mesh
+            .vertices
+            .iter()
+            .all(|p| p.iter().all(|c| c.to_bits() != (-0.0f64).to_bits())));
     }
 
     #[test]
@@ -432,7 +435,9 @@ mod tests {
         let sliver = |h: f64| [[0.0, 0.0, 0.0], [1000.0, 0.0, 0.0], [500.0, h, 0.0]];
         let good = [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         // |cross| = 1000 h; limit 1e-12 · 1000² = 1e-6, so h = 1e-10 is degenerate.
-        let m = builder_with(&[sliver(1e-10), sliver(1e-8), good]).finish(Units::Mm).unwrap();
+        let m = builder_with(&[sliver(1e-10), sliver(1e-8), good])
+            .finish(Units::Mm)
+            .unwrap();
         assert_eq!(m.degenerate_dropped, 1);
         assert_eq!(m.mesh.triangles.len(), 2);
     }
@@ -460,7 +465,9 @@ mod tests {
     fn edge_counts_match_brute_force_on_random_meshes() {
         let mut state = 12345u64;
         let mut next = move |n: u64| {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (state >> 33) % n
         };
         for _ in 0..50 {
@@ -533,6 +540,8 @@ mod tests {
         assert!(load_mesh_bytes(Path::new("a.stl"), obj, Units::Mm).is_err());
         let e = load_mesh(Path::new("/nonexistent/dir/part.stl"), Units::Mm).unwrap_err();
         assert_eq!(e.location, Location::Whole);
-        assert!(e.to_string().starts_with("/nonexistent/dir/part.stl: cannot read"));
+        assert!(e
+            .to_string()
+            .starts_with("/nonexistent/dir/part.stl: cannot read"));
     }
 }

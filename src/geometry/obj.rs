@@ -8,10 +8,43 @@ use super::stl::{parse_number, show};
 
 /// OBJ statements that carry nothing a triangle mesh needs.
 const IGNORED: &[&str] = &[
-    "vt", "vn", "vp", "g", "o", "s", "usemtl", "mtllib", "l", "p", "mg", "lod", "maplib",
-    "usemap", "shadow_obj", "trace_obj", "bevel", "c_interp", "d_interp", "cstype", "deg",
-    "bmat", "step", "curv", "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con",
-    "ctech", "stech", "call", "csh",
+    "vt",
+    "vn",
+    "vp",
+    "g",
+    "o",
+    "s",
+    "usemtl",
+    "mtllib",
+    "l",
+    "p",
+    "mg",
+    "lod",
+    "maplib",
+    "usemap",
+    "shadow_obj",
+    "trace_obj",
+    "bevel",
+    "c_interp",
+    "d_interp",
+    "cstype",
+    "deg",
+    "bmat",
+    "step",
+    "curv",
+    "curv2",
+    "surf",
+    "parm",
+    "trim",
+    "hole",
+    "scrv",
+    "sp",
+    "end",
+    "con",
+    "ctech",
+    "stech",
+    "call",
+    "csh",
 ];
 
 /// Reads an OBJ file; coordinates are multiplied by `scale` (mm per unit).
@@ -126,7 +159,11 @@ fn resolve(token: &[u8], defined: usize, line_no: usize) -> Result<usize, ParseE
         .ok_or_else(|| err(format!("bad vertex index '{}'", show(token))))?;
     let defined_i = i64::try_from(defined).unwrap_or(i64::MAX);
     let resolved = match index {
-        0 => return Err(err("vertex index 0 is invalid (OBJ indices start at 1)".into())),
+        0 => {
+            return Err(err(
+                "vertex index 0 is invalid (OBJ indices start at 1)".into()
+            ))
+        }
         i if i > 0 => i - 1,
         i => defined_i.saturating_add(i),
     };
@@ -155,7 +192,8 @@ mod tests {
         (e.location, e.message)
     }
 
-    const CUBE_VERTS: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
+    const CUBE_VERTS: &str =
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
 
     #[test]
     fn quads_slashes_and_negative_indices() {
@@ -169,10 +207,18 @@ mod tests {
         assert_eq!(m.format, Format::Obj);
         assert_eq!(m.source_triangles, 12);
         assert_eq!(m.mesh.vertices.len(), 8);
-        assert_eq!((m.boundary_edges, m.non_manifold_edges), (0, 0), "{:?}", m.warnings);
+        assert_eq!(
+            (m.boundary_edges, m.non_manifold_edges),
+            (0, 0),
+            "{:?}",
+            m.warnings
+        );
         // `f -5 -1 -2 -6` with 8 vertices is 4 8 7 3 (1-based): fan (4,8,7), (4,7,3).
         let v = |i: usize| m.mesh.vertices[m.mesh.triangles[8][i] as usize];
-        assert_eq!([v(0), v(1), v(2)].map(|p| [p.x, p.y, p.z]), [[0., 1., 0.], [0., 1., 1.], [1., 1., 1.]]);
+        assert_eq!(
+            [v(0), v(1), v(2)].map(|p| [p.x, p.y, p.z]),
+            [[0., 1., 0.], [0., 1., 1.], [1., 1., 1.]]
+        );
     }
 
     #[test]
@@ -185,23 +231,46 @@ mod tests {
     fn bad_indices_name_the_line() {
         let cases = [
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 0\n", 5, "index 0"),
-            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", 4, "index 4 is out of range: 3 vertices"),
-            ("v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n", 3, "index 3 is out of range"),
-            ("v 0 0 0\nv 1 0 0\nv 0 1 0\n# c\nf -1 -2 -4\n", 5, "index -4 is out of range"),
-            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", 4, "bad vertex index 'x'"),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+                4,
+                "index 4 is out of range: 3 vertices",
+            ),
+            (
+                "v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\n",
+                3,
+                "index 3 is out of range",
+            ),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\n# c\nf -1 -2 -4\n",
+                5,
+                "index -4 is out of range",
+            ),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n",
+                4,
+                "bad vertex index 'x'",
+            ),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", 4, "face has 2"),
             ("v 0 0 0\nv 1 0\n", 2, "2 coordinate"),
             ("v 0 0 0\nv 1 NaN 0\n", 2, "NaN or infinite"),
             ("v 0 0 0\nv inf 0 0\n", 2, "NaN or infinite"),
             ("v 0 0 0\nbogus 1\n", 2, "unknown OBJ statement 'bogus'"),
-            ("v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 99999999999999999999\r\n", 4, "bad vertex index"),
+            (
+                "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nf 1 2 99999999999999999999\r\n",
+                4,
+                "bad vertex index",
+            ),
         ];
         for (text, line, needle) in cases {
             let (location, message) = err_at(text);
             assert_eq!(location, Location::Line(line), "{message}");
             assert!(message.contains(needle), "{message:?} lacks {needle:?}");
             let shown = load(text).unwrap_err().to_string();
-            assert!(shown.starts_with(&format!("part.OBJ: line {line}: ")), "{shown}");
+            assert!(
+                shown.starts_with(&format!("part.OBJ: line {line}: ")),
+                "{shown}"
+            );
         }
     }
 
@@ -229,5 +298,31 @@ mod tests {
     fn no_faces_fails() {
         let e = load("v 0 0 0\n# nothing else\n").unwrap_err();
         assert_eq!(e.location, Location::Whole);
+    }
+
+    #[test]
+    fn arbitrary_edits_never_panic() {
+        let base = format!("{CUBE_VERTS}f 1 2 3 4\nf -1/2/3 -2//1 -3\nf 5 6 7 \\\n 8\n");
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let alphabet = b"0123456789-/ \\\n#fv.e";
+        for _ in 0..3000 {
+            let mut b = base.clone().into_bytes();
+            for _ in 0..(1 + next() % 5) {
+                let i = (next() as usize) % b.len();
+                let c = alphabet[(next() as usize) % alphabet.len()];
+                match next() % 3 {
+                    0 => b[i] = c,
+                    1 => b.truncate(i.max(1)),
+                    _ => b.insert(i, c),
+                }
+            }
+            let _ = load_mesh_bytes(Path::new("f.obj"), &b, Units::Mm);
+        }
     }
 }

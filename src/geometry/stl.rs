@@ -25,7 +25,9 @@ pub fn detect(bytes: &[u8]) -> Format {
         .position(|b| !b.is_ascii_whitespace())
         .unwrap_or(bytes.len());
     let rest = bytes.get(start..).unwrap_or_default();
-    let keyword = rest.get(..5).is_some_and(|k| k.eq_ignore_ascii_case(b"solid"));
+    let keyword = rest
+        .get(..5)
+        .is_some_and(|k| k.eq_ignore_ascii_case(b"solid"));
     let after = rest.get(5).is_none_or(|b| b.is_ascii_whitespace());
     if keyword && after && looks_like_text(bytes) {
         Format::AsciiStl
@@ -69,7 +71,9 @@ fn parse_binary(bytes: &[u8], scale: f64) -> Result<Parsed, ParseError> {
     let Some(n) = declared_count(bytes) else {
         return Err((
             Location::Byte(len),
-            format!("the file is only {len} bytes, shorter than the 84-byte binary STL header{hint}"),
+            format!(
+                "the file is only {len} bytes, shorter than the 84-byte binary STL header{hint}"
+            ),
         ));
     };
     let expected = HEADER + RECORD * u64::from(n);
@@ -429,7 +433,9 @@ mod tests {
         assert_eq!(m.mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
         assert_eq!(m.source_triangles, 2);
         assert!(m.warnings.contains(&LoadWarning::PolygonFacets(1)));
-        assert!(m.warnings.contains(&LoadWarning::OpenMesh { boundary_edges: 4 }));
+        assert!(m
+            .warnings
+            .contains(&LoadWarning::OpenMesh { boundary_edges: 4 }));
     }
 
     #[test]
@@ -462,7 +468,10 @@ mod tests {
             let bytes = &full[..full.len() - cut];
             let e = load(bytes).unwrap_err();
             assert_eq!(e.location, Location::Byte(bytes.len() as u64), "{e}");
-            assert!(e.message.contains("truncated") && e.message.contains("12 triangles"), "{e}");
+            assert!(
+                e.message.contains("truncated") && e.message.contains("12 triangles"),
+                "{e}"
+            );
             assert!(e.to_string().starts_with("part.stl: byte "), "{e}");
         }
         for len in [0, 10, 83] {
@@ -475,7 +484,10 @@ mod tests {
         let mut bytes = binary(b"", 10, &cube(1.0));
         let e = load(&bytes).unwrap_err();
         assert_eq!(e.location, Location::Byte(84 + 50 * 10));
-        assert!(e.message.contains("10 triangles") && e.message.contains(&bytes.len().to_string()), "{e}");
+        assert!(
+            e.message.contains("10 triangles") && e.message.contains(&bytes.len().to_string()),
+            "{e}"
+        );
         bytes[80..84].copy_from_slice(&12u32.to_le_bytes());
         for extra in [1u64, 49] {
             let mut b = bytes.clone();
@@ -486,7 +498,10 @@ mod tests {
         }
         // A huge declared count must fail cleanly without allocating for it.
         bytes[80..84].copy_from_slice(&u32::MAX.to_le_bytes());
-        assert!(matches!(load(&bytes).unwrap_err().location, Location::Byte(_)));
+        assert!(matches!(
+            load(&bytes).unwrap_err().location,
+            Location::Byte(_)
+        ));
     }
 
     #[test]
@@ -506,7 +521,10 @@ mod tests {
         let e = load(b"solid nothing\nendsolid nothing\n").unwrap_err();
         assert_eq!(e.location, Location::Whole);
         assert!(e.message.contains("no triangles"));
-        assert!(load(&binary(b"", 0, &[])).unwrap_err().message.contains("no triangles"));
+        assert!(load(&binary(b"", 0, &[]))
+            .unwrap_err()
+            .message
+            .contains("no triangles"));
         let flat = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]];
         let e = load(&binary(b"", 1, &[flat])).unwrap_err();
         assert!(e.message.contains("degenerate"), "{e}");
@@ -527,7 +545,8 @@ mod tests {
 
     #[test]
     fn inches_are_scaled_to_mm() {
-        let m = load_mesh_bytes(Path::new("p.STL"), &binary(b"", 12, &cube(2.0)), Units::In).unwrap();
+        let m =
+            load_mesh_bytes(Path::new("p.STL"), &binary(b"", 12, &cube(2.0)), Units::In).unwrap();
         let bb = m.mesh.aabb().unwrap();
         assert_eq!(bb.max.x, 2.0 * 25.4);
         assert_eq!(m.units, Units::In);
@@ -545,7 +564,11 @@ mod tests {
             state
         };
         for round in 0..3000 {
-            let mut b = if round % 2 == 0 { ascii.to_vec() } else { bin.clone() };
+            let mut b = if round % 2 == 0 {
+                ascii.to_vec()
+            } else {
+                bin.clone()
+            };
             for _ in 0..(next() % 6) {
                 let i = (next() as usize) % b.len();
                 match next() % 3 {
