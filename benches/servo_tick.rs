@@ -24,10 +24,18 @@ fn scene() -> HapticScene {
     assert!(mesh.triangles.len() >= 500_000);
     let catalog = Catalog::bundled();
     let machine = catalog.machine(None).expect("machine");
-    let assembly = AssemblyTemplate::new(&catalog.default_assembly(), HeadAngles::new(0.0, 0.0).expect("head"), &machine);
+    let assembly = AssemblyTemplate::new(
+        &catalog.default_assembly(),
+        HeadAngles::new(0.0, 0.0).expect("head"),
+        &machine,
+    );
     let built = Instant::now();
     let part = Arc::new(Part::new(mesh));
-    eprintln!("part: {} triangles, BVH built in {:.3} s", part.triangle_count(), built.elapsed().as_secs_f64());
+    eprintln!(
+        "part: {} triangles, BVH built in {:.3} s",
+        part.triangle_count(),
+        built.elapsed().as_secs_f64()
+    );
     HapticScene::new(part, Isometry::identity(), 0.0, assembly)
 }
 
@@ -40,12 +48,22 @@ fn trajectory(r: f64) -> Vec<DeviceSample> {
         let t = k as f64 / 1000.0;
         let theta = 0.15 + 1.0 * (0.5 + 0.5 * (t * 0.31).sin());
         let phi = t * 0.9;
-        let dir = Vector::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+        let dir = Vector::new(
+            theta.sin() * phi.cos(),
+            theta.sin() * phi.sin(),
+            theta.cos(),
+        );
         let lift = if (t * 0.5).sin() > 0.7 { 4.0 } else { -0.3 };
-        let p = CENTER + dir * (RADIUS * (1.0 + 0.04 * (5.0 * theta).sin() * (4.0 * phi).cos()) + r + lift);
+        let p = CENTER
+            + dir * (RADIUS * (1.0 + 0.04 * (5.0 * theta).sin() * (4.0 * phi).cos()) + r + lift);
         let v = prev.map_or(Vector::zeros(), |q: Point| (p - q) * 1000.0);
         prev = Some(p);
-        out.push(DeviceSample { t, position: p, velocity: v, buttons: 0 });
+        out.push(DeviceSample {
+            t,
+            position: p,
+            velocity: v,
+            buttons: 0,
+        });
     }
     out
 }

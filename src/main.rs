@@ -72,7 +72,11 @@ fn run(cli: Cli) -> Result<()> {
             let text = hvcmm::dmis::write_program(&p);
             hvcmm::project::write_atomic(&dmis, text.as_bytes())
                 .with_context(|| format!("{}: cannot write", dmis.display()))?;
-            println!("wrote {} ({} measuring points)", dmis.display(), p.points.len());
+            println!(
+                "wrote {} ({} measuring points)",
+                dmis.display(),
+                p.points.len()
+            );
             Ok(())
         }
     }
@@ -83,7 +87,10 @@ fn run(cli: Cli) -> Result<()> {
 fn run_demo() -> Result<()> {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo_session.ron");
     let out = PathBuf::from("hvcmm-out");
-    println!("HVCMM: bundled sample part, demo session {}", script.display());
+    println!(
+        "HVCMM: bundled sample part, demo session {}",
+        script.display()
+    );
     let report = replay_to_dir(&script, &out)?;
     print_report(&report, &out);
     println!("(the interactive window is not built yet: see README, 'Status')");

@@ -29,16 +29,32 @@ fn demo_session_captures_six_points_on_the_surface() {
     let dir = tempfile::tempdir().unwrap();
     let report = replay_to_dir(&assets().join("demo_session.ron"), dir.path()).unwrap();
     assert_eq!(report.captured, 6, "{report:?}");
-    assert!(report.refusals.is_empty() && report.collisions.is_empty(), "{report:?}");
+    assert!(
+        report.refusals.is_empty() && report.collisions.is_empty(),
+        "{report:?}"
+    );
     let plan = hvcmm::project::load_plan(&dir.path().join("plan.ron")).unwrap();
-    let mesh = load_mesh(&assets().join("sample_step_block.stl"), Units::Mm).unwrap().mesh;
+    let mesh = load_mesh(&assets().join("sample_step_block.stl"), Units::Mm)
+        .unwrap()
+        .mesh;
     // Expected faces, from the script: +z, +z, +x, +x, +y, -y
-    let normals = [(0.0, 0.0, 1.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, -1.0, 0.0)];
+    let normals = [
+        (0.0, 0.0, 1.0),
+        (0.0, 0.0, 1.0),
+        (1.0, 0.0, 0.0),
+        (1.0, 0.0, 0.0),
+        (0.0, 1.0, 0.0),
+        (0.0, -1.0, 0.0),
+    ];
     for (mp, n) in plan.points.iter().zip(normals) {
         let (d, _, _) = brute_closest(&mesh, &mp.point);
         assert!(d <= 1e-6, "MP {:?} is {d} mm off the surface", mp.point);
         let n = hvcmm::math::Vector::new(n.0, n.1, n.2);
-        assert!(mp.normal.dot(&n) > 0.5f64.to_radians().cos(), "{:?} vs {n:?}", mp.normal);
+        assert!(
+            mp.normal.dot(&n) > 0.5f64.to_radians().cos(),
+            "{:?} vs {n:?}",
+            mp.normal
+        );
         assert!((mp.offset_point - (mp.point + mp.normal * 5.0)).norm() < 1e-12);
     }
     let dmis = std::fs::read_to_string(dir.path().join("program.dmi")).unwrap();
@@ -46,7 +62,10 @@ fn demo_session_captures_six_points_on_the_surface() {
     assert!(dmis.trim_end().ends_with("ENDFIL"));
     let trace = std::fs::read_to_string(dir.path().join("trace.csv")).unwrap();
     let mut lines = trace.lines();
-    assert_eq!(lines.next(), Some("t,hip_x,hip_y,hip_z,proxy_x,proxy_y,proxy_z,fx,fy,fz,contact"));
+    assert_eq!(
+        lines.next(),
+        Some("t,hip_x,hip_y,hip_z,proxy_x,proxy_y,proxy_z,fx,fy,fz,contact")
+    );
     assert_eq!(lines.count(), report.ticks);
 }
 
@@ -92,9 +111,20 @@ fn click_in_the_air_and_click_with_the_body_touching_are_refused() {
     let report = replay_to_dir(&script, &dir.path().join("out")).unwrap();
     assert_eq!(report.captured, 0);
     assert_eq!(report.refusals.len(), 2, "{report:?}");
-    assert!(report.refusals[0].contains("not touching"), "{}", report.refusals[0]);
-    assert!(report.refusals[1].contains("probe body") && report.refusals[1].contains("not accessible"), "{}", report.refusals[1]);
-    assert!(report.collisions.iter().any(|c| c.contains("probe body")), "{report:?}");
+    assert!(
+        report.refusals[0].contains("not touching"),
+        "{}",
+        report.refusals[0]
+    );
+    assert!(
+        report.refusals[1].contains("probe body") && report.refusals[1].contains("not accessible"),
+        "{}",
+        report.refusals[1]
+    );
+    assert!(
+        report.collisions.iter().any(|c| c.contains("probe body")),
+        "{report:?}"
+    );
     let trace = std::fs::read_to_string(dir.path().join("out/trace.csv")).unwrap();
     assert!(trace.lines().last().unwrap().ends_with(",invalid"));
 }
@@ -115,7 +145,14 @@ fn a_bad_script_names_its_line_and_column() {
 #[test]
 fn a_missing_part_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
-    let script = write_script(dir.path(), "s.ron", "Script(part: \"nope.stl\", units: \"mm\", start: (0.0, 0.0, 9.0), steps: [])");
-    let msg = format!("{:#}", replay_to_dir(&script, &dir.path().join("out")).unwrap_err());
+    let script = write_script(
+        dir.path(),
+        "s.ron",
+        "Script(part: \"nope.stl\", units: \"mm\", start: (0.0, 0.0, 9.0), steps: [])",
+    );
+    let msg = format!(
+        "{:#}",
+        replay_to_dir(&script, &dir.path().join("out")).unwrap_err()
+    );
     assert!(msg.contains("nope.stl"), "{msg}");
 }

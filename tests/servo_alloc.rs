@@ -40,9 +40,23 @@ fn tick_allocates_nothing() {
     assert!(mesh.triangles.len() > 100_000);
     for (a, b) in [(0.0, 0.0), (90.0, 0.0)] {
         let mut sc = scene(mesh.clone(), a, b);
-        sc.magnetic_points = (0..50).map(|i| center + Vector::new(0.0, 0.0, 52.0 + i as f64)).collect();
-        sc.magnetic_lines = (0..50).map(|i| (Point::new(i as f64, 0.0, 115.0), Point::new(i as f64, 10.0, 115.0))).collect();
-        sc.constraint = ConstraintPlane::through_segment(&center, &Point::new(1.0, 0.0, 60.0), &Point::new(0.0, 0.0, 200.0), 0.3);
+        sc.magnetic_points = (0..50)
+            .map(|i| center + Vector::new(0.0, 0.0, 52.0 + i as f64))
+            .collect();
+        sc.magnetic_lines = (0..50)
+            .map(|i| {
+                (
+                    Point::new(i as f64, 0.0, 115.0),
+                    Point::new(i as f64, 10.0, 115.0),
+                )
+            })
+            .collect();
+        sc.constraint = ConstraintPlane::through_segment(
+            &center,
+            &Point::new(1.0, 0.0, 60.0),
+            &Point::new(0.0, 0.0, 200.0),
+            0.3,
+        );
         let r = sc.assembly.tip_radius();
         let mut servo = Servo::new();
         let path = |k: usize| {
@@ -50,7 +64,11 @@ fn tick_allocates_nothing() {
             let t = k as f64 / 1000.0;
             let theta = 0.6 * (t * 0.7).sin().abs();
             let phi = t * 2.0;
-            let dir = Vector::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos());
+            let dir = Vector::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            );
             center + dir * (50.0 * 0.95 + r - 0.4 + 3.0 * (t * 5.0).sin())
         };
         let mut prev = path(0);
@@ -66,7 +84,15 @@ fn tick_allocates_nothing() {
             if k % 5000 == 0 {
                 p.x = f64::NAN;
             }
-            let out = servo.tick(&sc, &sample(k as f64 / 1000.0, p, (p - prev) * 1000.0, (k / 300 % 2) as u32));
+            let out = servo.tick(
+                &sc,
+                &sample(
+                    k as f64 / 1000.0,
+                    p,
+                    (p - prev) * 1000.0,
+                    (k / 300 % 2) as u32,
+                ),
+            );
             if !matches!(out.contact, hvcmm::haptics::Contact::None) {
                 contacts += 1;
             }
@@ -75,7 +101,15 @@ fn tick_allocates_nothing() {
             }
         }
         let after = ALLOCS.load(Ordering::Relaxed);
-        assert_eq!(after - before, 0, "servo ticks allocated {} times (head A{a})", after - before);
-        assert!(contacts > 1000, "the trajectory must actually touch ({contacts} contact ticks)");
+        assert_eq!(
+            after - before,
+            0,
+            "servo ticks allocated {} times (head A{a})",
+            after - before
+        );
+        assert!(
+            contacts > 1000,
+            "the trajectory must actually touch ({contacts} contact ticks)"
+        );
     }
 }

@@ -33,11 +33,29 @@ fn proxy_rests_on_the_top_face_with_its_normal() {
     let sc = scene(block(), 0.0, 0.0);
     let r = sc.assembly.tip_radius();
     let mut servo = Servo::new();
-    drive(&mut servo, &sc, Point::new(10.0, 5.0, 80.0), Point::new(10.0, 5.0, 60.0), 50.0);
-    let out = drive(&mut servo, &sc, Point::new(10.0, 5.0, 60.0), Point::new(10.0, 5.0, 50.0 + r - 2.0), 50.0);
-    assert!((out.proxy.z - (50.0 + r)).abs() < 1e-5, "proxy {:?}", out.proxy);
+    drive(
+        &mut servo,
+        &sc,
+        Point::new(10.0, 5.0, 80.0),
+        Point::new(10.0, 5.0, 60.0),
+        50.0,
+    );
+    let out = drive(
+        &mut servo,
+        &sc,
+        Point::new(10.0, 5.0, 60.0),
+        Point::new(10.0, 5.0, 50.0 + r - 2.0),
+        50.0,
+    );
+    assert!(
+        (out.proxy.z - (50.0 + r)).abs() < 1e-5,
+        "proxy {:?}",
+        out.proxy
+    );
     assert!((out.proxy.x - 10.0).abs() < 1e-9 && (out.proxy.y - 5.0).abs() < 1e-9);
-    let Contact::Tip(t) = out.contact else { panic!("expected tip contact, got {:?}", out.contact) };
+    let Contact::Tip(t) = out.contact else {
+        panic!("expected tip contact, got {:?}", out.contact)
+    };
     assert_eq!(t.on, Obstacle::Part);
     assert!((t.point - Point::new(10.0, 5.0, 50.0)).norm() < 1e-9);
     assert!((t.normal - Vector::z()).norm() < 1e-12);
@@ -53,17 +71,35 @@ fn axial_press_feels_at_least_three_times_a_radial_one() {
     let speed = 20.0;
     // axial: down onto the top face
     let mut s1 = Servo::new();
-    let top = drive(&mut s1, &sc, Point::new(0.0, 0.0, 70.0), Point::new(0.0, 0.0, 50.0 + r - 0.5), speed);
-    // radial: sideways into the +x face, the stylus vertical
+    let top = drive(
+        &mut s1,
+        &sc,
+        Point::new(0.0, 0.0, 70.0),
+        Point::new(0.0, 0.0, 50.0 + r - 0.5),
+        speed,
+    );
+    // radial: sideways into the +x face near its top edge, the stylus vertical (lower down,
+    // the probe body above the tip would be inside the block: an invalid collision)
     let mut s2 = Servo::new();
-    let side = drive(&mut s2, &sc, Point::new(70.0, 0.0, 25.0), Point::new(50.0 + r - 0.5, 0.0, 25.0), speed);
+    let side = drive(
+        &mut s2,
+        &sc,
+        Point::new(70.0, 0.0, 45.0),
+        Point::new(50.0 + r - 0.5, 0.0, 45.0),
+        speed,
+    );
     for out in [&top, &side] {
-        let Contact::Tip(t) = out.contact else { panic!("no tip contact: {:?}", out.contact) };
+        let Contact::Tip(t) = out.contact else {
+            panic!("no tip contact: {:?}", out.contact)
+        };
         assert!((t.depth - 0.5).abs() < 1e-5, "depth {}", t.depth);
     }
     let (fa, fr) = (top.force.norm(), side.force.norm());
     assert!(fr > 0.0 && fa >= 3.0 * fr, "axial {fa} N vs radial {fr} N");
-    assert!(side.force.x > 0.0, "radial force must push back out of the +x face");
+    assert!(
+        side.force.x > 0.0,
+        "radial force must push back out of the +x face"
+    );
 }
 
 #[test]
@@ -78,23 +114,32 @@ fn tilted_probe_pressing_down_is_an_invalid_collision_of_the_body() {
     let d = b - a;
     let n = 400;
     let v = d / (n as f64 / 1000.0);
-    let mut began = None;
+    let mut began = Vec::new();
     let mut last = None;
     for k in 1..=n {
-        let out = servo.tick(&sc, &sample(k as f64 / 1000.0, a + d * (k as f64 / n as f64), v, 0));
+        let out = servo.tick(
+            &sc,
+            &sample(k as f64 / 1000.0, a + d * (k as f64 / n as f64), v, 0),
+        );
         for e in out.events.iter() {
             if let ServoEvent::InvalidBegin(c) = e {
-                began.get_or_insert(c);
+                began.push(c);
             }
         }
         last = Some(out);
     }
     let out = last.unwrap();
-    let c = began.expect("an InvalidBegin event");
-    assert_ne!(c.component, Component::Tip);
-    assert_eq!(c.obstacle, Obstacle::Part);
-    let Contact::Invalid { collision, .. } = out.contact else { panic!("{:?}", out.contact) };
-    assert_eq!(collision.component, c.component);
+    assert!(!began.is_empty(), "an InvalidBegin event");
+    assert!(began
+        .iter()
+        .all(|c| c.component != Component::Tip && c.obstacle == Obstacle::Part));
+    let Contact::Invalid { collision, .. } = out.contact else {
+        panic!("{:?}", out.contact)
+    };
+    // the lowest colliding component of the chain is named: the body (the head knuckle,
+    // wider still, touches too)
+    assert_eq!(collision.component, Component::ProbeBody);
+    assert_eq!(began.last(), Some(&collision));
     // eq 1: full device force against the motion
     let fmax = sc.device.max_force;
     assert!((out.force.norm() - fmax).abs() < 1e-9);
@@ -125,15 +170,30 @@ fn forces_are_finite_and_capped_for_random_and_faulty_samples() {
         }
         let v = rng.unit_vector() * rng.range(0.0, 1500.0);
         let out = servo.tick(&sc, &sample(k as f64 / 1000.0, pos, v, 0));
-        assert!(out.force.iter().all(|c| c.is_finite()), "tick {k}: {:?}", out.force);
-        assert!(out.force.norm() <= fmax + 1e-12, "tick {k}: {} N", out.force.norm());
+        assert!(
+            out.force.iter().all(|c| c.is_finite()),
+            "tick {k}: {:?}",
+            out.force
+        );
+        assert!(
+            out.force.norm() <= fmax + 1e-12,
+            "tick {k}: {} N",
+            out.force.norm()
+        );
         if !pos.iter().all(|c| c.is_finite() && c.abs() < 1e6) {
             assert_eq!(out.force, Vector::zeros());
-            bad_events += out.events.iter().filter(|e| *e == ServoEvent::BadSample).count();
+            bad_events += out
+                .events
+                .iter()
+                .filter(|e| *e == ServoEvent::BadSample)
+                .count();
         }
         assert!(out.proxy.iter().all(|c| c.is_finite()));
     }
-    assert!(bad_events >= 10, "each faulty sample after a good one reports BadSample ({bad_events})");
+    assert!(
+        bad_events >= 10,
+        "each faulty sample after a good one reports BadSample ({bad_events})"
+    );
 }
 
 #[test]
@@ -146,12 +206,24 @@ fn proxy_never_crosses_a_half_millimetre_wall_at_one_metre_per_second() {
     let mut rng = Rng(42);
     for trial in 0..300 {
         let side = if trial % 2 == 0 { -1.0 } else { 1.0 };
-        let a = Point::new(side * rng.range(r + 0.5, 15.0), rng.range(-15.0, 15.0), rng.range(r + 2.0, 35.0));
-        let b = Point::new(-side * rng.range(r + 0.5, 15.0), rng.range(-15.0, 15.0), rng.range(r + 2.0, 35.0));
+        let a = Point::new(
+            side * rng.range(r + 0.5, 15.0),
+            rng.range(-15.0, 15.0),
+            rng.range(r + 2.0, 35.0),
+        );
+        let b = Point::new(
+            -side * rng.range(r + 0.5, 15.0),
+            rng.range(-15.0, 15.0),
+            rng.range(r + 2.0, 35.0),
+        );
         let mut servo = Servo::new();
         servo.tick(&sc, &sample(0.0, a, Vector::zeros(), 0));
         let out = drive(&mut servo, &sc, a, b, 1000.0);
-        assert!(out.proxy.x * side > 0.25, "trial {trial}: proxy crossed to {:?}", out.proxy);
+        assert!(
+            out.proxy.x * side > 0.25,
+            "trial {trial}: proxy crossed to {:?}",
+            out.proxy
+        );
         let (d, _, _) = brute_closest(&reference, &out.proxy);
         assert!(d >= r - 1e-9, "trial {trial}: proxy inside by {}", r - d);
         // and back again, the other way
@@ -165,7 +237,13 @@ fn table_stops_the_tip_and_counts_as_machine_contact() {
     let sc = scene(block(), 0.0, 0.0);
     let r = sc.assembly.tip_radius();
     let mut servo = Servo::new();
-    let out = drive(&mut servo, &sc, Point::new(80.0, 0.0, 30.0), Point::new(80.0, 0.0, r - 1.0), 50.0);
+    let out = drive(
+        &mut servo,
+        &sc,
+        Point::new(80.0, 0.0, 30.0),
+        Point::new(80.0, 0.0, r - 1.0),
+        50.0,
+    );
     assert!((out.proxy.z - r).abs() < 1e-5);
     match out.contact {
         Contact::Tip(t) => assert_eq!(t.on, Obstacle::Table),

@@ -25,7 +25,13 @@ impl DeviceSample {
     /// True when every number is finite and within [`MAX_ABS_COORDINATE`].
     pub fn is_sane(&self) -> bool {
         self.t.is_finite()
-            && self.position.iter().all(|c| c.is_finite() && c.abs() < MAX_ABS_COORDINATE)
-            && self.velocity.iter().all(|c| c.is_finite() && c.abs() < MAX_ABS_COORDINATE)
+            && self
+                .position
+                .iter()
+                .all(|c| c.is_finite() && c.abs() < MAX_ABS_COORDINATE)
+            && self
+                .velocity
+                .iter()
+                .all(|c| c.is_finite() && c.abs() < MAX_ABS_COORDINATE)
     }
 }

@@ -15,7 +15,12 @@ pub struct ScriptedDevice {
 impl ScriptedDevice {
     pub fn new(samples: Vec<DeviceSample>, max_force: f64) -> ScriptedDevice {
         let forces = Vec::with_capacity(samples.len());
-        ScriptedDevice { samples, next: 0, max_force, forces }
+        ScriptedDevice {
+            samples,
+            next: 0,
+            max_force,
+            forces,
+        }
     }
 }
 

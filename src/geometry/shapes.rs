@@ -40,14 +40,20 @@ pub fn bumpy_sphere(center: Point, radius: f64, bump: f64, n_lon: usize, n_lat: 
     let mut m = Mesh::default();
     let at = |theta: f64, phi: f64| {
         let r = radius * (1.0 + bump * (5.0 * theta).sin() * (4.0 * phi).cos());
-        center + r * crate::math::Vector::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
+        center
+            + r * crate::math::Vector::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            )
     };
     let pi = std::f64::consts::PI;
     m.vertices.push(at(0.0, 0.0));
     for i in 1..n_lat {
         let theta = pi * i as f64 / n_lat as f64;
         for j in 0..n_lon {
-            m.vertices.push(at(theta, 2.0 * pi * j as f64 / n_lon as f64));
+            m.vertices
+                .push(at(theta, 2.0 * pi * j as f64 / n_lon as f64));
         }
     }
     m.vertices.push(at(pi, 0.0));
@@ -58,13 +64,19 @@ pub fn bumpy_sphere(center: Point, radius: f64, bump: f64, n_lon: usize, n_lat: 
     }
     for i in 1..n_lat - 1 {
         for j in 0..n_lon {
-            let (a, b, c, d) = (ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i + 1, j),
+                ring(i + 1, j + 1),
+                ring(i, j + 1),
+            );
             m.triangles.push([a, b, c]);
             m.triangles.push([a, c, d]);
         }
     }
     for j in 0..n_lon {
-        m.triangles.push([south, ring(n_lat - 1, j + 1), ring(n_lat - 1, j)]);
+        m.triangles
+            .push([south, ring(n_lat - 1, j + 1), ring(n_lat - 1, j)]);
     }
     m
 }
@@ -90,7 +102,8 @@ pub fn subdivide(mesh: &Mesh) -> Mesh {
         let ab = mid(a, b, &mut out);
         let bc = mid(b, c, &mut out);
         let ca = mid(c, a, &mut out);
-        out.triangles.extend_from_slice(&[[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+        out.triangles
+            .extend_from_slice(&[[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
     }
     out
 }

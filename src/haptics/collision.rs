@@ -37,10 +37,16 @@ pub fn invalid_contact(scene: &HapticScene, tip: &Point) -> Option<InvalidContac
             continue;
         }
         if lowest_z(c) < scene.table_top_z {
-            return Some(InvalidContact { component: c.component, obstacle: Obstacle::Table });
+            return Some(InvalidContact {
+                component: c.component,
+                obstacle: Obstacle::Table,
+            });
         }
         if touches_part(scene, c) {
-            return Some(InvalidContact { component: c.component, obstacle: Obstacle::Part });
+            return Some(InvalidContact {
+                component: c.component,
+                obstacle: Obstacle::Part,
+            });
         }
     }
     None
@@ -58,7 +64,8 @@ fn lowest_z(c: &PosedComponent) -> f64 {
             let r = c.pose.rotation.to_rotation_matrix();
             let m = r.matrix();
             let h = cub.half_extents;
-            c.pose.translation.z - (m[(2, 0)].abs() * h.x + m[(2, 1)].abs() * h.y + m[(2, 2)].abs() * h.z)
+            c.pose.translation.z
+                - (m[(2, 0)].abs() * h.x + m[(2, 1)].abs() * h.y + m[(2, 2)].abs() * h.z)
         }
     }
 }
@@ -76,6 +83,8 @@ fn touches_part(scene: &HapticScene, c: &PosedComponent) -> bool {
             let b = to_part * cap.segment.b;
             part.intersects_capsule(&a, &b, cap.radius).is_some()
         }
-        ComponentShape::Cuboid(cub) => part.intersects_cuboid(&to_part, &cub.half_extents).is_some(),
+        ComponentShape::Cuboid(cub) => part
+            .intersects_cuboid(&to_part, &cub.half_extents)
+            .is_some(),
     }
 }

@@ -12,7 +12,9 @@ pub enum ServoEvent {
     ButtonDown,
     ButtonUp,
     /// The tip proxy started touching `on`.
-    ContactBegin { on: Obstacle },
+    ContactBegin {
+        on: Obstacle,
+    },
     ContactEnd,
     /// A component other than the tip started touching something (eq 1 alert).
     InvalidBegin(InvalidContact),
@@ -30,7 +32,10 @@ pub struct EventList {
 
 impl Default for EventList {
     fn default() -> Self {
-        EventList { items: [None; MAX_EVENTS], len: 0 }
+        EventList {
+            items: [None; MAX_EVENTS],
+            len: 0,
+        }
     }
 }
 

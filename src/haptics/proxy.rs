@@ -43,7 +43,10 @@ pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxySte
             }
             Some((t, normal)) => {
                 pos += motion * t + normal * SKIN;
-                if !planes[..n_planes].iter().any(|p| p.dot(&normal) > 1.0 - 1.0e-9) {
+                if !planes[..n_planes]
+                    .iter()
+                    .any(|p| p.dot(&normal) > 1.0 - 1.0e-9)
+                {
                     if n_planes == planes.len() {
                         break;
                     }
@@ -62,7 +65,12 @@ pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxySte
 
 /// Earliest contact of the ball moving from `pos` by `motion` with the part or the table:
 /// the fraction of the motion and the contact normal (machine frame).
-fn first_hit(scene: &HapticScene, pos: &Point, motion: &Vector, radius: f64) -> Option<(f64, Vector)> {
+fn first_hit(
+    scene: &HapticScene,
+    pos: &Point,
+    motion: &Vector,
+    radius: f64,
+) -> Option<(f64, Vector)> {
     let pos_part = scene.part_pose_inv * pos;
     let motion_part = scene.part_pose_inv * motion;
     let part_hit = scene
@@ -123,21 +131,50 @@ mod tests {
         let g = constrained_goal(&hip, &pos, &[Vector::z()]);
         assert!((g - Point::new(1.0, 2.0, 0.0)).norm() < 1e-12);
         // a corner: floor and a wall facing -x
-        let g = constrained_goal(&Point::new(2.0, 2.0, -3.0), &pos, &[Vector::z(), -Vector::x()]);
+        let g = constrained_goal(
+            &Point::new(2.0, 2.0, -3.0),
+            &pos,
+            &[Vector::z(), -Vector::x()],
+        );
         assert!((g - Point::new(0.0, 2.0, 0.0)).norm() < 1e-12);
         // a hip in front of every plane is the goal itself
         let free = Point::new(-1.0, 0.0, 1.0);
-        assert_eq!(constrained_goal(&free, &pos, &[Vector::z(), -Vector::x()]), free);
+        assert_eq!(
+            constrained_goal(&free, &pos, &[Vector::z(), -Vector::x()]),
+            free
+        );
         // three planes: stay
-        let g = constrained_goal(&Point::new(2.0, -2.0, -3.0), &pos, &[Vector::z(), -Vector::x(), Vector::y()]);
+        let g = constrained_goal(
+            &Point::new(2.0, -2.0, -3.0),
+            &pos,
+            &[Vector::z(), -Vector::x(), Vector::y()],
+        );
         assert!((g - pos).norm() < 1e-12);
     }
 
     #[test]
     fn table_sweep_stops_the_ball_on_the_top() {
-        let (t, n) = table_sweep(0.0, &Point::new(0.0, 0.0, 3.0), &Vector::new(0.0, 0.0, -4.0), 1.0).unwrap();
+        let (t, n) = table_sweep(
+            0.0,
+            &Point::new(0.0, 0.0, 3.0),
+            &Vector::new(0.0, 0.0, -4.0),
+            1.0,
+        )
+        .unwrap();
         assert!((t - 0.5).abs() < 1e-12 && n == Vector::z());
-        assert!(table_sweep(0.0, &Point::new(0.0, 0.0, 3.0), &Vector::new(0.0, 0.0, -1.0), 1.0).is_none());
-        assert!(table_sweep(0.0, &Point::new(0.0, 0.0, 3.0), &Vector::new(0.0, 0.0, 1.0), 1.0).is_none());
+        assert!(table_sweep(
+            0.0,
+            &Point::new(0.0, 0.0, 3.0),
+            &Vector::new(0.0, 0.0, -1.0),
+            1.0
+        )
+        .is_none());
+        assert!(table_sweep(
+            0.0,
+            &Point::new(0.0, 0.0, 3.0),
+            &Vector::new(0.0, 0.0, 1.0),
+            1.0
+        )
+        .is_none());
     }
 }

@@ -42,7 +42,12 @@ pub struct HapticScene {
 impl HapticScene {
     /// A scene with the default device (Touch), velocity law and magnets, no magnets
     /// placed and no constraint plane.
-    pub fn new(part: Arc<Part>, part_pose: Isometry, table_top_z: f64, assembly: AssemblyTemplate) -> Self {
+    pub fn new(
+        part: Arc<Part>,
+        part_pose: Isometry,
+        table_top_z: f64,
+        assembly: AssemblyTemplate,
+    ) -> Self {
         let stiffness = StylusStiffness::of_stylus(
             assembly.stylus_radius(),
             assembly.stylus_length(),

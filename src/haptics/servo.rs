@@ -40,7 +40,10 @@ pub enum Contact {
     None,
     Tip(TipContact),
     /// Another component touches; `tip` is the tip's own contact if it has one too.
-    Invalid { collision: InvalidContact, tip: Option<TipContact> },
+    Invalid {
+        collision: InvalidContact,
+        tip: Option<TipContact>,
+    },
 }
 
 impl Contact {
@@ -96,7 +99,13 @@ impl Servo {
             }
             self.bad_sample = true;
             let proxy = self.proxy.unwrap_or_else(Point::origin);
-            return ServoOutput { force: Vector::zeros(), hip: proxy, proxy, contact: Contact::None, events };
+            return ServoOutput {
+                force: Vector::zeros(),
+                hip: proxy,
+                proxy,
+                contact: Contact::None,
+                events,
+            };
         }
         self.bad_sample = false;
         let hip = sample.position;
@@ -105,7 +114,11 @@ impl Servo {
         let proxy = step.position;
         self.proxy = Some(proxy);
 
-        let tip = if step.planes > 0 { tip_contact(scene, &proxy, &hip) } else { None };
+        let tip = if step.planes > 0 {
+            tip_contact(scene, &proxy, &hip)
+        } else {
+            None
+        };
         let invalid = invalid_contact(scene, &proxy);
 
         let speed = sample.velocity.norm();
@@ -114,10 +127,14 @@ impl Servo {
         }
         let force = match (invalid, tip) {
             (Some(_), _) => {
-                let fallback = self.last_motion.map_or_else(|| scene.assembly.stylus_axis(), |m| -m);
+                let fallback = self
+                    .last_motion
+                    .map_or_else(|| scene.assembly.stylus_axis(), |m| -m);
                 invalid_collision_force(scene.device.max_force, &sample.velocity, &fallback)
             }
-            (None, Some(c)) => tip_force(scene, &c, &proxy, &hip, speed) + guidance_force(scene, &hip),
+            (None, Some(c)) => {
+                tip_force(scene, &c, &proxy, &hip, speed) + guidance_force(scene, &hip)
+            }
             (None, None) => guidance_force(scene, &hip),
         };
         let force = scene.device.clamp_force(force);
@@ -128,10 +145,22 @@ impl Servo {
             (None, Some(t)) => Contact::Tip(t),
             (None, None) => Contact::None,
         };
-        ServoOutput { force, hip, proxy, contact, events }
+        ServoOutput {
+            force,
+            hip,
+            proxy,
+            contact,
+            events,
+        }
     }
 
-    fn report_edges(&mut self, events: &mut EventList, buttons: u32, tip: Option<&TipContact>, invalid: Option<InvalidContact>) {
+    fn report_edges(
+        &mut self,
+        events: &mut EventList,
+        buttons: u32,
+        tip: Option<&TipContact>,
+        invalid: Option<InvalidContact>,
+    ) {
         let down = buttons & MAIN_BUTTON != 0;
         let was_down = self.buttons & MAIN_BUTTON != 0;
         if down && !was_down {
@@ -167,19 +196,43 @@ fn tip_contact(scene: &HapticScene, proxy: &Point, hip: &Point) -> Option<TipCon
         let normal_part = match cp.feature {
             Feature::Face => {
                 let n = scene.part.facet_normal(cp.triangle);
-                if n.dot(&(proxy_part - cp.point)) < 0.0 { -n } else { n }
+                if n.dot(&(proxy_part - cp.point)) < 0.0 {
+                    -n
+                } else {
+                    n
+                }
             }
-            _ => (proxy_part - cp.point).try_normalize(0.0).unwrap_or_else(|| scene.part.facet_normal(cp.triangle)),
+            _ => (proxy_part - cp.point)
+                .try_normalize(0.0)
+                .unwrap_or_else(|| scene.part.facet_normal(cp.triangle)),
         };
-        (cp.distance, cp.point, normal_part, Some(cp.triangle), Obstacle::Part)
+        (
+            cp.distance,
+            cp.point,
+            normal_part,
+            Some(cp.triangle),
+            Obstacle::Part,
+        )
     });
     let table_gap = proxy.z - scene.table_top_z;
     let table = (table_gap <= reach).then(|| {
         let p = scene.part_pose_inv * Point::new(proxy.x, proxy.y, scene.table_top_z);
-        (table_gap, p, scene.part_pose_inv * Vector::z(), None, Obstacle::Table)
+        (
+            table_gap,
+            p,
+            scene.part_pose_inv * Vector::z(),
+            None,
+            Obstacle::Table,
+        )
     });
     let (_, point_part, normal_part, triangle, on) = match (part, table) {
-        (Some(a), Some(b)) => if b.0 < a.0 { b } else { a },
+        (Some(a), Some(b)) => {
+            if b.0 < a.0 {
+                b
+            } else {
+                a
+            }
+        }
         (a, b) => a.or(b)?,
     };
     let normal = scene.part_pose * normal_part;
@@ -197,7 +250,13 @@ fn tip_contact(scene: &HapticScene, proxy: &Point, hip: &Point) -> Option<TipCon
 
 /// Eq 9 and 10 through the device mapping: the god-object spring pulling the HIP towards
 /// the proxy, with the stiffness of the contact angle and the velocity coefficient.
-fn tip_force(scene: &HapticScene, c: &TipContact, proxy: &Point, hip: &Point, speed: f64) -> Vector {
+fn tip_force(
+    scene: &HapticScene,
+    c: &TipContact,
+    proxy: &Point,
+    hip: &Point,
+    speed: f64,
+) -> Vector {
     let s = scene.stiffness;
     let k_phys = contact_stiffness(c.theta, s.k_a, s.k_r);
     let k_dev = scene.device.map_stiffness(k_phys, s.k_a, s.k_r);

@@ -458,10 +458,8 @@ mod tests {
     fn unknown_names_list_the_known_ones() {
         let c = Catalog::bundled();
         let s = &c.styli[1].name;
-        let ok = c
-            .assembly("tp200 sf", s, Some(&c.extensions[0].name))
-            .unwrap();
-        assert_eq!(ok.probe.name, "TP200 SF");
+        let ok = c.assembly("tp200", s, Some(&c.extensions[0].name)).unwrap();
+        assert_eq!(ok.probe.name, "TP200");
         assert_eq!(&ok.stylus.name, s);
         assert_eq!(ok.extension.as_ref(), Some(&c.extensions[0]));
         let err = c.assembly("TP20", "no such stylus", None).unwrap_err();

@@ -49,7 +49,9 @@ pub enum ClickOutcome {
 pub fn capture_click(plan: &mut Plan, contact: &Contact) -> ClickOutcome {
     match contact {
         Contact::None => ClickOutcome::Refused(Refusal::NoContact),
-        Contact::Invalid { collision, .. } => ClickOutcome::Refused(Refusal::Inaccessible(*collision)),
+        Contact::Invalid { collision, .. } => {
+            ClickOutcome::Refused(Refusal::Inaccessible(*collision))
+        }
         Contact::Tip(t) if t.on == Obstacle::Table => ClickOutcome::Refused(Refusal::OnTable),
         Contact::Tip(t) => match plan.add_measuring_point(t.point_part, t.normal_part) {
             Ok(seq) => ClickOutcome::Captured(seq),
@@ -63,7 +65,11 @@ pub fn capture_click(plan: &mut Plan, contact: &Contact) -> ClickOutcome {
 /// points; each touch–OP approach line and each guiding segment OP_i–OP_{i+1} as magnetic
 /// lines.
 pub fn plan_magnets(plan: &Plan, tip_radius: f64) -> (Vec<Point>, Vec<(Point, Point)>) {
-    let touches: Vec<Point> = plan.points.iter().map(|m| m.point + m.normal * tip_radius).collect();
+    let touches: Vec<Point> = plan
+        .points
+        .iter()
+        .map(|m| m.point + m.normal * tip_radius)
+        .collect();
     let mut points = Vec::with_capacity(2 * plan.points.len());
     let mut lines = Vec::with_capacity(2 * plan.points.len());
     for (m, touch) in plan.points.iter().zip(&touches) {

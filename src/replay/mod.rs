@@ -2,8 +2,8 @@
 //! the 1 kHz servo rate (see [`trajectory`]) and driven through the servo in place of the
 //! haptic device.
 
-pub mod script;
 pub mod runner;
+pub mod script;
 pub mod trace;
 pub mod trajectory;
 

@@ -53,9 +53,10 @@ pub fn prepare(script: &Script, script_path: &Path) -> Result<Session> {
         }
     };
     let machine: MachineFrame = catalog.machine(None)?;
-    let pose = script
-        .pose
-        .resting_isometry(&loaded.mesh, machine.table_top_z(), machine.table_center());
+    let pose =
+        script
+            .pose
+            .resting_isometry(&loaded.mesh, machine.table_top_z(), machine.table_center());
     let assembly = AssemblyTemplate::new(&spec, script.head, &machine);
     let part_ref = PartRef {
         path: absolute(&part_path).display().to_string(),
@@ -78,19 +79,30 @@ pub fn prepare(script: &Script, script_path: &Path) -> Result<Session> {
     let loaded_warnings = loaded.warnings.iter().map(|w| w.to_string()).collect();
     let part = Arc::new(Part::new(loaded.mesh));
     let scene = HapticScene::new(part, pose, machine.table_top_z(), assembly);
-    Ok(Session { loaded_warnings, scene, plan })
+    Ok(Session {
+        loaded_warnings,
+        scene,
+        plan,
+    })
 }
 
 /// Runs a script in memory: the final plan, the trace and the report.
 pub fn replay(script: &Script, script_path: &Path) -> Result<(Plan, Trace, ReplayReport)> {
-    let Session { loaded_warnings, mut scene, mut plan } = prepare(script, script_path)?;
+    let Session {
+        loaded_warnings,
+        mut scene,
+        mut plan,
+    } = prepare(script, script_path)?;
     let tip_radius = scene.assembly.tip_radius();
     let samples = sample_script(script);
     let to_machine = scene.part_pose;
     let to_part = scene.part_pose_inv;
     let mut servo = Servo::new();
     let mut trace = Trace::new();
-    let mut report = ReplayReport { warnings: loaded_warnings, ..Default::default() };
+    let mut report = ReplayReport {
+        warnings: loaded_warnings,
+        ..Default::default()
+    };
     for s in &samples {
         let sample = DeviceSample {
             t: s.t,
@@ -109,9 +121,9 @@ pub fn replay(script: &Script, script_path: &Path) -> Result<(Plan, Trace, Repla
                         let (points, lines) = plan_magnets(&plan, tip_radius);
                         scene.set_magnets_part_frame(&points, &lines);
                     }
-                    ClickOutcome::Refused(why) => {
-                        report.refusals.push(format!("t={:.3} s: click refused: {why}", s.t))
-                    }
+                    ClickOutcome::Refused(why) => report
+                        .refusals
+                        .push(format!("t={:.3} s: click refused: {why}", s.t)),
                 },
                 ServoEvent::InvalidBegin(c) => report.collisions.push(format!(
                     "t={:.3} s: invalid collision: the {} touches the {}",
@@ -142,7 +154,8 @@ pub fn replay_to_dir(script_path: &Path, out_dir: &Path) -> Result<ReplayReport>
 }
 
 fn write(path: &Path, bytes: &[u8]) -> Result<()> {
-    crate::project::write_atomic(path, bytes).with_context(|| format!("{}: cannot write", path.display()))
+    crate::project::write_atomic(path, bytes)
+        .with_context(|| format!("{}: cannot write", path.display()))
 }
 
 fn absolute(p: &Path) -> PathBuf {

@@ -19,16 +19,28 @@ pub fn scene(mesh: Mesh, a: f64, b: f64) -> HapticScene {
     let spec = catalog.default_assembly();
     let head = HeadAngles::new(a, b).expect("head angles");
     let assembly = AssemblyTemplate::new(&spec, head, &machine);
-    HapticScene::new(Arc::new(Part::new(mesh)), Isometry::identity(), 0.0, assembly)
+    HapticScene::new(
+        Arc::new(Part::new(mesh)),
+        Isometry::identity(),
+        0.0,
+        assembly,
+    )
 }
 
 pub fn sample(t: f64, p: Point, v: Vector, buttons: u32) -> DeviceSample {
-    DeviceSample { t, position: p, velocity: v, buttons }
+    DeviceSample {
+        t,
+        position: p,
+        velocity: v,
+        buttons,
+    }
 }
 
 /// `../shared/testdata/<rel>`, or `None` (with a note) where the folder is absent.
 pub fn testdata(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/testdata").join(rel);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/testdata")
+        .join(rel);
     if p.exists() {
         Some(p)
     } else {
@@ -111,7 +123,11 @@ impl Rng {
     }
     pub fn unit_vector(&mut self) -> Vector {
         loop {
-            let v = Vector::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
+            let v = Vector::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
             let n = v.norm();
             if n > 0.1 && n <= 1.0 {
                 return v / n;

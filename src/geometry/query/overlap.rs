@@ -58,7 +58,9 @@ impl Part {
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
         for i in 0..3 {
-            let e = (0..3).map(|j| m[(i, j)].abs() * half_extents[j]).sum::<f64>();
+            let e = (0..3)
+                .map(|j| m[(i, j)].abs() * half_extents[j])
+                .sum::<f64>();
             let e = e * (1.0 + 1e-12);
             lo[i] = c[i] - e;
             hi[i] = c[i] + e;
