@@ -39,6 +39,10 @@ pub fn write_program(plan: &Plan) -> String {
         plan.approach,
         plan.points.len()
     ));
+    line(
+        "$$ The moves between offset points are straight links, not yet checked for collisions."
+            .into(),
+    );
     line(format!(
         "S({sensor})=SNSDEF/PROBE,INDEX,POL,{},{},{},{},{}",
         num(probe.head.a),

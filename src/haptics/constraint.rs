@@ -19,7 +19,7 @@ impl ConstraintPlane {
         let n = (p2 - p1).cross(&(through - p1));
         let len = n.norm();
         let scale = (p2 - p1).norm() * (through - p1).norm();
-        if !(len > 1e-9 * scale) {
+        if len.is_nan() || len <= 1e-9 * scale {
             return None;
         }
         Some(ConstraintPlane {

@@ -12,12 +12,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// Why a plan could not be saved or loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum ProjectError {
-    #[error("{}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: io::Error,
-    },
+    #[error("{}: {err}", path.display())]
+    Io { path: PathBuf, err: io::Error },
     #[error("{}:{line}:{column}: {message}", path.display())]
     Parse {
         path: PathBuf,
@@ -59,9 +55,9 @@ pub fn save_plan(path: &Path, plan: &Plan) -> Result<(), ProjectError> {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    write_atomic(path, text.as_bytes()).map_err(|source| ProjectError::Io {
+    write_atomic(path, text.as_bytes()).map_err(|err| ProjectError::Io {
         path: path.to_path_buf(),
-        source,
+        err,
     })
 }
 
@@ -100,9 +96,9 @@ pub fn parse_plan(text: &str, path: &Path) -> Result<Plan, ProjectError> {
 
 /// Loads a plan saved by [`save_plan`] (or written by hand).
 pub fn load_plan(path: &Path) -> Result<Plan, ProjectError> {
-    let text = fs::read_to_string(path).map_err(|source| ProjectError::Io {
+    let text = fs::read_to_string(path).map_err(|err| ProjectError::Io {
         path: path.to_path_buf(),
-        source,
+        err,
     })?;
     parse_plan(&text, path)
 }

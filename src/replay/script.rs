@@ -104,12 +104,8 @@ impl Step {
 /// Why a script could not be read.
 #[derive(Debug, thiserror::Error)]
 pub enum ScriptError {
-    #[error("{}: {source}", file.display())]
-    Io {
-        file: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
+    #[error("{}: {err}", file.display())]
+    Io { file: PathBuf, err: std::io::Error },
     /// A syntax, type or value error at `line:column` (1-based).
     #[error("{}:{line}:{column}: {message}", file.display())]
     Invalid {
@@ -136,9 +132,9 @@ impl Script {
 
     /// Reads and parses a script file.
     pub fn load(path: &Path) -> Result<Script, ScriptError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScriptError::Io {
+        let text = std::fs::read_to_string(path).map_err(|err| ScriptError::Io {
             file: path.to_path_buf(),
-            source,
+            err,
         })?;
         Script::parse(&text, path)
     }
