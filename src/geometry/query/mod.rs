@@ -9,9 +9,13 @@ pub mod sphere_cast;
 pub mod triangle;
 
 pub use closest_point::{ClosestPoint, Feature};
-pub use sphere_cast::{SphereHit, TANGENT_TOLERANCE};
+pub use sphere_cast::{SphereHit, CONTACT_SLACK, TANGENT_TOLERANCE};
 
 #[cfg(test)]
 mod test_support;
 #[cfg(test)]
 mod tests_brute;
+#[cfg(test)]
+mod tests_parry;
+#[cfg(test)]
+mod tests_wall;

@@ -9,8 +9,15 @@ use crate::math::{Point, Vector};
 /// sphere that already touches a triangle at `t = 0`: approaching means
 /// `motion · u < -TANGENT_TOLERANCE · |motion|` with `u` the unit vector from the
 /// closest point to the centre. It keeps a proxy resting at exactly `r` (up to rounding)
-/// free to slide; the most it lets the sphere sink per cast is `1e-10 · |motion|`.
+/// free to slide.
 pub const TANGENT_TOLERANCE: f64 = 1e-10;
+
+/// A triangle within `radius + CONTACT_SLACK` (mm) of the start counts as touched at
+/// `t = 0` (and is then subject to the approaching rule), so that a proxy left at
+/// `r` plus rounding noise does not register a spurious contact at a tiny `t` while
+/// sliding. Together with [`TANGENT_TOLERANCE`], the most a cast lets the sphere sink into
+/// a triangle is `CONTACT_SLACK + TANGENT_TOLERANCE · |motion|`.
+pub const CONTACT_SLACK: f64 = 1e-9;
 
 /// Result of [`Part::cast_sphere`].
 #[derive(Clone, Copy, Debug)]
@@ -49,7 +56,8 @@ pub fn cast_sphere_triangle(
     let (q0, _) = closest_point_on_triangle(start, tri);
     let w = start - q0;
     let w2 = w.norm_squared();
-    if w2 <= r2 {
+    let touch = radius + CONTACT_SLACK;
+    if w2 <= touch * touch {
         // Already touching: a hit now if approaching, else never (distance is convex).
         let wn = w2.sqrt();
         if wn > 0.0 && motion.dot(&w) < -TANGENT_TOLERANCE * motion.norm() * wn {
@@ -62,8 +70,13 @@ pub fn cast_sphere_triangle(
         return None;
     }
     let mut best: Option<TriangleHit> = None;
+    // A touch counts only while approaching: `motion · normal` is the rate of change of
+    // the distance, so this drops grazing touches (e.g. sliding at exactly r across an
+    // edge shared by two coplanar triangles). By convexity a dropped graze lets the
+    // sphere sink at most `TANGENT_TOLERANCE · |motion|`.
+    let approach = -TANGENT_TOLERANCE * motion.norm();
     let mut consider = |t: f64, point: Point, normal: Vector| {
-        if t <= 1.0 && best.is_none_or(|b| t < b.t) {
+        if t <= 1.0 && motion.dot(&normal) < approach && best.is_none_or(|b| t < b.t) {
             best = Some(TriangleHit { t, point, normal });
         }
     };
@@ -88,6 +101,7 @@ pub fn cast_sphere_triangle(
     }
 
     // Edges: ray against the infinite cylinder, contact within the edge.
+    let graze = CONTACT_SLACK * (2.0 * radius - CONTACT_SLACK);
     for k in 0..3 {
         let a = tri[k];
         let e = tri[(k + 1) % 3] - a;
@@ -95,7 +109,7 @@ pub fn cast_sphere_triangle(
         let m = start - a;
         let mp = m - e * (m.dot(&e) / ee);
         let dp = motion - e * (motion.dot(&e) / ee);
-        if let Some(t) = first_root(dp.norm_squared(), mp.dot(&dp), mp.norm_squared() - r2) {
+        if let Some(t) = first_root(dp.norm_squared(), mp.dot(&dp), mp.norm_squared() - r2, graze) {
             let c = start + motion * t;
             let u = (c - a).dot(&e) / ee;
             if (0.0..=1.0).contains(&u) {
@@ -111,7 +125,7 @@ pub fn cast_sphere_triangle(
     let a2 = motion.norm_squared();
     for v in tri {
         let m = start - v;
-        if let Some(t) = first_root(a2, m.dot(motion), m.norm_squared() - r2) {
+        if let Some(t) = first_root(a2, m.dot(motion), m.norm_squared() - r2, graze) {
             let c = start + motion * t;
             if let Some(nrm) = (c - v).try_normalize(0.0) {
                 consider(t, *v, nrm);
@@ -122,15 +136,20 @@ pub fn cast_sphere_triangle(
 }
 
 /// Smaller root of `a t² + 2 b t + c = 0` for a start outside (`c > 0`) and approaching
-/// (`b < 0`), when the roots are real and distinct; computed in the cancellation-free form
-/// `c / (-b + √(b² − a c))`, which stays finite when `a → 0`.
+/// (`b < 0`), computed in the cancellation-free form `c / (-b + √(b² − a c))`, which
+/// stays finite when `a → 0`.
+///
+/// Here `|m + t d|² − r²` is the quadratic, so `(b² − a c) / a = r² − (closest approach)²`.
+/// A pass that would sink into the cylinder / sphere by no more than `CONTACT_SLACK`
+/// (`b² − a c ≤ a · graze`) is a graze, not a hit: its root and normal are
+/// ill-conditioned (errors ~ √ε), and ignoring it costs at most that slack.
 #[inline]
-fn first_root(a: f64, b: f64, c: f64) -> Option<f64> {
+fn first_root(a: f64, b: f64, c: f64, graze: f64) -> Option<f64> {
     if !(c > 0.0 && b < 0.0) {
         return None;
     }
     let disc = b * b - a * c;
-    if !(disc > 0.0) {
+    if !(disc > 0.0 && disc > a * graze) {
         return None;
     }
     let t = c / (-b + disc.sqrt());

@@ -75,14 +75,14 @@ fn cast_sphere_matches_brute_force_and_sampling() {
                 // The normal points from the contact point to the centre.
                 assert!(((c - h.point).normalize() - h.normal).norm() < 1e-9);
                 if h.t == 0.0 {
-                    assert!((c - h.point).norm() <= r);
+                    assert!((c - h.point).norm() <= r + super::CONTACT_SLACK);
                     t0_hits += 1;
-                    assert!(start_gap <= 1e-12);
+                    assert!(start_gap <= super::CONTACT_SLACK + 1e-12);
                     assert!(d.dot(&h.normal) < 0.0);
                 } else {
                     // Touching at t: contact point at distance r, nothing nearer.
                     assert!(((c - h.point).norm() - r).abs() < 1e-9, "{name}");
-                    if start_gap > 0.0 {
+                    if start_gap > super::CONTACT_SLACK {
                         let dc = mesh_distance(&part, &c);
                         assert!((dc - r).abs() < 1e-9, "{name}: {dc} vs {r} gap {start_gap}");
                     }
@@ -90,7 +90,7 @@ fn cast_sphere_matches_brute_force_and_sampling() {
             }
             // Independent check when starting clear: the sphere is clear before the hit
             // (or along the whole motion without one).
-            if start_gap > 0.0 {
+            if start_gap > super::CONTACT_SLACK {
                 let end = got.map_or(1.0, |h| h.t);
                 for k in 0..24 {
                     let c = s + d * (end * k as f64 / 24.0);
