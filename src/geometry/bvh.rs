@@ -109,13 +109,17 @@ pub struct Bvh {
     depth: u32,
 }
 
-/// Per-triangle data the build works on.
+/// Per-triangle data the build works on; permuted in place alongside the split.
+#[derive(Clone, Copy)]
 struct Item {
     min: [f64; 3],
     max: [f64; 3],
     centroid: [f64; 3],
+    tri: u32,
+    bin: u32,
 }
 
+/// A box with a count: SAH bins and running bounds.
 #[derive(Clone, Copy)]
 struct Bin {
     min: [f64; 3],
@@ -130,6 +134,7 @@ const EMPTY_BIN: Bin = Bin {
 };
 
 impl Bin {
+    #[inline]
     fn grow(&mut self, other_min: &[f64; 3], other_max: &[f64; 3], n: usize) {
         for i in 0..3 {
             self.min[i] = self.min[i].min(other_min[i]);
@@ -149,15 +154,34 @@ impl Bin {
         ];
         e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
     }
+
+    fn node(&self) -> BvhNode {
+        BvhNode {
+            min: self.min,
+            max: self.max,
+            first: 0,
+            count: 0,
+        }
+    }
+}
+
+/// A range of items still to split, with its box and centroid bounds.
+struct Task {
+    node: usize,
+    lo: usize,
+    hi: usize,
+    depth: u32,
+    centroids: Bin,
 }
 
 impl Bvh {
     /// Builds the hierarchy over the triangles given by their corners (`tris[i]` is
     /// triangle `i`). An empty list gives an empty hierarchy.
     pub fn build(tris: &[[Point; 3]]) -> Bvh {
-        let items: Vec<Item> = tris
+        let mut items: Vec<Item> = tris
             .iter()
-            .map(|t| {
+            .enumerate()
+            .map(|(k, t)| {
                 let mut min = [0.0; 3];
                 let mut max = [0.0; 3];
                 let mut centroid = [0.0; 3];
@@ -166,37 +190,65 @@ impl Bvh {
                     max[i] = t[0][i].max(t[1][i]).max(t[2][i]);
                     centroid[i] = 0.5 * (min[i] + max[i]);
                 }
-                Item { min, max, centroid }
+                Item {
+                    min,
+                    max,
+                    centroid,
+                    tri: k as u32,
+                    bin: 0,
+                }
             })
             .collect();
         let mut bvh = Bvh {
             nodes: Vec::with_capacity(items.len()),
-            order: (0..items.len() as u32).collect(),
+            order: Vec::new(),
             depth: 0,
         };
         if items.is_empty() {
             return bvh;
         }
-        bvh.nodes.push(bounds(&items, &bvh.order));
-        // Explicit work list of (node index, range start, range end, depth).
-        let mut work: Vec<(usize, usize, usize, u32)> = vec![(0, 0, items.len(), 0)];
-        while let Some((node, lo, hi, depth)) = work.pop() {
-            bvh.depth = bvh.depth.max(depth);
-            let count = hi - lo;
+        let (bounds, centroids) = bounds_of(&items);
+        bvh.nodes.push(bounds.node());
+        let mut work = vec![Task {
+            node: 0,
+            lo: 0,
+            hi: items.len(),
+            depth: 0,
+            centroids,
+        }];
+        while let Some(task) = work.pop() {
+            bvh.depth = bvh.depth.max(task.depth);
+            let count = task.hi - task.lo;
             if count <= MAX_LEAF_SIZE {
-                bvh.nodes[node].first = lo as u32;
-                bvh.nodes[node].count = count as u32;
+                bvh.nodes[task.node].first = task.lo as u32;
+                bvh.nodes[task.node].count = count as u32;
                 continue;
             }
-            let mid = split(&items, &mut bvh.order[lo..hi], depth) + lo;
+            let range = &mut items[task.lo..task.hi];
+            let (mid, [lb, lc, rb, rc]) = split(range, &task.centroids, task.depth);
             let left = bvh.nodes.len();
-            bvh.nodes.push(bounds(&items, &bvh.order[lo..mid]));
-            bvh.nodes.push(bounds(&items, &bvh.order[mid..hi]));
-            bvh.nodes[node].first = left as u32;
-            bvh.nodes[node].count = 0;
-            work.push((left + 1, mid, hi, depth + 1));
-            work.push((left, lo, mid, depth + 1));
+            bvh.nodes.push(lb.node());
+            bvh.nodes.push(rb.node());
+            bvh.nodes[task.node].first = left as u32;
+            bvh.nodes[task.node].count = 0;
+            let depth = task.depth + 1;
+            let mid = task.lo + mid;
+            work.push(Task {
+                node: left + 1,
+                lo: mid,
+                hi: task.hi,
+                depth,
+                centroids: rc,
+            });
+            work.push(Task {
+                node: left,
+                lo: task.lo,
+                hi: mid,
+                depth,
+                centroids: lc,
+            });
         }
+        bvh.order = items.iter().map(|it| it.tri).collect();
         debug_assert!((bvh.depth as usize) < TRAVERSAL_STACK);
         bvh
     }
@@ -226,34 +278,25 @@ impl Bvh {
     }
 }
 
-/// Box of the listed items.
-fn bounds(items: &[Item], order: &[u32]) -> BvhNode {
+/// Box and centroid bounds of `items`.
+fn bounds_of(items: &[Item]) -> (Bin, Bin) {
     let mut b = EMPTY_BIN;
-    for &i in order {
-        let it = &items[i as usize];
+    let mut c = EMPTY_BIN;
+    for it in items {
         b.grow(&it.min, &it.max, 1);
+        c.grow(&it.centroid, &it.centroid, 1);
     }
-    BvhNode {
-        min: b.min,
-        max: b.max,
-        first: 0,
-        count: 0,
-    }
+    (b, c)
 }
 
-/// Partitions `order` (more than `MAX_LEAF_SIZE` entries) into two non-empty halves and
-/// returns the size of the first.
-fn split(items: &[Item], order: &mut [u32], depth: u32) -> usize {
-    let mut cmin = [f64::INFINITY; 3];
-    let mut cmax = [f64::NEG_INFINITY; 3];
-    for &i in order.iter() {
-        let c = &items[i as usize].centroid;
-        for k in 0..3 {
-            cmin[k] = cmin[k].min(c[k]);
-            cmax[k] = cmax[k].max(c[k]);
-        }
-    }
-    let spread = [cmax[0] - cmin[0], cmax[1] - cmin[1], cmax[2] - cmin[2]];
+/// Partitions `items` (more than `MAX_LEAF_SIZE`) into two non-empty halves; returns the
+/// size of the first and the boxes / centroid bounds of both halves.
+fn split(items: &mut [Item], centroids: &Bin, depth: u32) -> (usize, [Bin; 4]) {
+    let spread = [
+        centroids.max[0] - centroids.min[0],
+        centroids.max[1] - centroids.min[1],
+        centroids.max[2] - centroids.min[2],
+    ];
     let axis = if spread[0] >= spread[1] && spread[0] >= spread[2] {
         0
     } else if spread[1] >= spread[2] {
@@ -261,66 +304,78 @@ fn split(items: &[Item], order: &mut [u32], depth: u32) -> usize {
     } else {
         2
     };
-    let n = order.len();
-    if spread[axis] <= 0.0 {
+    let n = items.len();
+    if spread[axis].is_nan() || spread[axis] <= 0.0 {
         // All centroids coincide: any even split is as good as another.
-        return n / 2;
+        return halves(items, n / 2);
     }
     if depth >= SAH_DEPTH_LIMIT {
-        return median_split(items, order, axis);
+        return median_split(items, axis);
     }
+    let lo = centroids.min[axis];
     let scale = BINS as f64 / spread[axis];
-    let bin_of = |c: f64| (((c - cmin[axis]) * scale) as usize).min(BINS - 1);
     let mut bins = [EMPTY_BIN; BINS];
-    for &i in order.iter() {
-        let it = &items[i as usize];
-        bins[bin_of(it.centroid[axis])].grow(&it.min, &it.max, 1);
+    for it in items.iter_mut() {
+        let b = (((it.centroid[axis] - lo) * scale) as usize).min(BINS - 1);
+        it.bin = b as u32;
+        bins[b].grow(&it.min, &it.max, 1);
     }
-    // Sweep from the right to get suffix costs, then from the left to pick the best plane.
-    let mut right_cost = [0.0; BINS];
+    // Sweep from the right for suffix boxes, then from the left to pick the best plane.
+    let mut suffix = [EMPTY_BIN; BINS];
     let mut acc = EMPTY_BIN;
     for b in (1..BINS).rev() {
         acc.grow(&bins[b].min, &bins[b].max, bins[b].count);
-        right_cost[b] = acc.half_area() * acc.count as f64;
+        suffix[b] = acc;
     }
-    let mut best = (f64::INFINITY, 0usize);
+    let mut best: Option<(f64, usize, Bin)> = None;
     let mut acc = EMPTY_BIN;
     for b in 0..BINS - 1 {
         acc.grow(&bins[b].min, &bins[b].max, bins[b].count);
         if acc.count == 0 || acc.count == n {
             continue;
         }
-        let cost = acc.half_area() * acc.count as f64 + right_cost[b + 1];
-        if cost < best.0 {
-            best = (cost, b);
+        let right = &suffix[b + 1];
+        let cost = acc.half_area() * acc.count as f64 + right.half_area() * right.count as f64;
+        if best.as_ref().is_none_or(|(c, _, _)| cost < *c) {
+            best = Some((cost, b, acc));
         }
     }
-    if !best.0.is_finite() {
-        return median_split(items, order, axis);
-    }
-    // Partition in place: bins 0..=best.1 to the left.
+    let Some((_, split_bin, left_box)) = best else {
+        return median_split(items, axis);
+    };
+    // Partition in place, gathering both halves' centroid bounds.
+    let mut lc = EMPTY_BIN;
+    let mut rc = EMPTY_BIN;
     let mut left = 0;
     for j in 0..n {
-        if bin_of(items[order[j] as usize].centroid[axis]) <= best.1 {
-            order.swap(left, j);
+        let it = items[j];
+        if it.bin as usize <= split_bin {
+            lc.grow(&it.centroid, &it.centroid, 1);
+            items.swap(left, j);
             left += 1;
+        } else {
+            rc.grow(&it.centroid, &it.centroid, 1);
         }
     }
-    if left == 0 || left == n {
-        return median_split(items, order, axis);
-    }
-    left
+    (left, [left_box, lc, suffix[split_bin + 1], rc])
 }
 
 /// Object-median split along `axis`.
-fn median_split(items: &[Item], order: &mut [u32], axis: usize) -> usize {
-    let mid = order.len() / 2;
-    order.select_nth_unstable_by(mid, |&a, &b| {
-        items[a as usize].centroid[axis]
-            .total_cmp(&items[b as usize].centroid[axis])
-            .then(a.cmp(&b))
+fn median_split(items: &mut [Item], axis: usize) -> (usize, [Bin; 4]) {
+    let mid = items.len() / 2;
+    items.select_nth_unstable_by(mid, |a, b| {
+        a.centroid[axis]
+            .total_cmp(&b.centroid[axis])
+            .then(a.tri.cmp(&b.tri))
     });
-    mid
+    halves(items, mid)
+}
+
+/// Bounds of `items[..mid]` and `items[mid..]`.
+fn halves(items: &[Item], mid: usize) -> (usize, [Bin; 4]) {
+    let (lb, lc) = bounds_of(&items[..mid]);
+    let (rb, rc) = bounds_of(&items[mid..]);
+    (mid, [lb, lc, rb, rc])
 }
 
 #[cfg(test)]

@@ -37,7 +37,7 @@ impl Part {
     /// Ties go to the lowest triangle index, so the answer is the same on every call and
     /// the same as a brute-force loop's. Allocation-free.
     pub fn closest_point(&self, p: &Point, max_distance: f64) -> Option<ClosestPoint> {
-        if !(max_distance >= 0.0) || !p.coords.iter().all(|c| c.is_finite()) {
+        if !super::non_negative(max_distance) || !p.coords.iter().all(|c| c.is_finite()) {
             return None;
         }
         let nodes = self.bvh().nodes();

@@ -11,11 +11,19 @@ pub mod triangle;
 pub use closest_point::{ClosestPoint, Feature};
 pub use sphere_cast::{SphereHit, CONTACT_SLACK, TANGENT_TOLERANCE};
 
+/// `x ≥ 0` (false for NaN): the check every query makes on its radius / bound.
+#[inline]
+fn non_negative(x: f64) -> bool {
+    x >= 0.0
+}
+
 #[cfg(test)]
 mod test_support;
 #[cfg(test)]
 mod tests_brute;
 #[cfg(test)]
 mod tests_parry;
+#[cfg(test)]
+mod tests_perf;
 #[cfg(test)]
 mod tests_wall;

@@ -13,7 +13,7 @@ use crate::math::{Isometry, Point, Vector};
 impl Part {
     /// A triangle within `radius` of `center`, if any. Allocation-free.
     pub fn intersects_ball(&self, center: &Point, radius: f64) -> Option<u32> {
-        if !(radius >= 0.0) || !is_finite(&center.coords) {
+        if !super::non_negative(radius) || !is_finite(&center.coords) {
             return None;
         }
         let r2 = radius * radius;
@@ -29,7 +29,7 @@ impl Part {
     /// A triangle within `radius` of the segment `a b` (a capsule), if any.
     /// Allocation-free.
     pub fn intersects_capsule(&self, a: &Point, b: &Point, radius: f64) -> Option<u32> {
-        if !(radius >= 0.0) || !is_finite(&a.coords) || !is_finite(&b.coords) {
+        if !super::non_negative(radius) || !is_finite(&a.coords) || !is_finite(&b.coords) {
             return None;
         }
         let r2 = radius * radius;
@@ -58,7 +58,9 @@ impl Part {
         let mut lo = [0.0; 3];
         let mut hi = [0.0; 3];
         for i in 0..3 {
-            let e = (0..3).map(|j| m[(i, j)].abs() * half_extents[j]).sum::<f64>();
+            let e = (0..3)
+                .map(|j| m[(i, j)].abs() * half_extents[j])
+                .sum::<f64>();
             let e = e * (1.0 + 1e-12);
             lo[i] = c[i] - e;
             hi[i] = c[i] + e;

@@ -43,20 +43,58 @@ pub struct TriangleHit {
     pub normal: Vector,
 }
 
-/// Earliest `t ∈ [0, 1]` at which a sphere of `radius` whose centre moves from `start` by
-/// `motion` touches the (two-sided) triangle while approaching it; see
-/// [`Part::cast_sphere`] for the rules at `t = 0`.
+/// Earliest `t ∈ [0, t_max]` (`t_max ≤ 1`) at which a sphere of `radius` whose centre
+/// moves from `start` by `motion` touches the (two-sided) triangle while approaching it;
+/// see [`Part::cast_sphere`] for the rules at `t = 0` and for grazes.
 pub fn cast_sphere_triangle(
     start: &Point,
     motion: &Vector,
     radius: f64,
     tri: &[Point; 3],
+    t_max: f64,
 ) -> Option<TriangleHit> {
+    let touch = radius + CONTACT_SLACK;
+    // Cheap rejects: the swept box, then the triangle's plane, never come within reach.
+    let end = start + motion * t_max;
+    for i in 0..3 {
+        let lo = start[i].min(end[i]) - touch;
+        let hi = start[i].max(end[i]) + touch;
+        if tri[0][i].max(tri[1][i]).max(tri[2][i]) < lo
+            || tri[0][i].min(tri[1][i]).min(tri[2][i]) > hi
+        {
+            return None;
+        }
+    }
+    // Bounding sphere of the triangle (about its centroid) against the swept capsule.
+    let centroid = Point::from((tri[0].coords + tri[1].coords + tri[2].coords) / 3.0);
+    let bound2 = tri
+        .iter()
+        .map(|v| (v - centroid).norm_squared())
+        .fold(0.0, f64::max);
+    let seg = end - start;
+    let rel = centroid - start;
+    let seg2 = seg.norm_squared();
+    let along = if seg2 > 0.0 {
+        (rel.dot(&seg) / seg2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let reach = touch + bound2.sqrt();
+    if (rel - seg * along).norm_squared() > reach * reach * (1.0 + 1e-12) {
+        return None;
+    }
+    let n_raw = (tri[1] - tri[0]).cross(&(tri[2] - tri[0]));
+    let n = n_raw.try_normalize(0.0)?;
+    let h0 = n.dot(&(start - tri[0]));
+    let h1 = n.dot(&(end - tri[0]));
+    if (h0 > touch && h1 > touch) || (h0 < -touch && h1 < -touch) {
+        return None;
+    }
+
     let r2 = radius * radius;
     let (q0, _) = closest_point_on_triangle(start, tri);
     let w = start - q0;
     let w2 = w.norm_squared();
-    let touch = radius + CONTACT_SLACK;
     if w2 <= touch * touch {
         // Already touching: a hit now if approaching, else never (distance is convex).
         let wn = w2.sqrt();
@@ -76,26 +114,22 @@ pub fn cast_sphere_triangle(
     // sphere sink at most `TANGENT_TOLERANCE · |motion|`.
     let approach = -TANGENT_TOLERANCE * motion.norm();
     let mut consider = |t: f64, point: Point, normal: Vector| {
-        if t <= 1.0 && motion.dot(&normal) < approach && best.is_none_or(|b| t < b.t) {
+        if t <= t_max && motion.dot(&normal) < approach && best.is_none_or(|b| t < b.t) {
             best = Some(TriangleHit { t, point, normal });
         }
     };
 
     // Face: the plane offset by r towards the start side, contact inside the triangle.
-    let n_raw = (tri[1] - tri[0]).cross(&(tri[2] - tri[0]));
-    if let Some(n) = n_raw.try_normalize(0.0) {
-        let h0 = n.dot(&(start - tri[0]));
-        let ns = if h0 >= 0.0 { n } else { -n };
-        let h = h0.abs();
-        let speed = -motion.dot(&ns);
-        if h > radius && speed > 0.0 {
-            let t = (h - radius) / speed;
-            if t <= 1.0 {
-                let c = start + motion * t;
-                let x = c - ns * radius;
-                if inside_prism(&x, tri, &n_raw) {
-                    consider(t, x, ns);
-                }
+    let ns = if h0 >= 0.0 { n } else { -n };
+    let h = h0.abs();
+    let speed = -motion.dot(&ns);
+    if h > radius && speed > 0.0 {
+        let t = (h - radius) / speed;
+        if t <= t_max {
+            let c = start + motion * t;
+            let x = c - ns * radius;
+            if inside_prism(&x, tri, &n_raw) {
+                consider(t, x, ns);
             }
         }
     }
@@ -109,10 +143,15 @@ pub fn cast_sphere_triangle(
         let m = start - a;
         let mp = m - e * (m.dot(&e) / ee);
         let dp = motion - e * (motion.dot(&e) / ee);
-        if let Some(t) = first_root(dp.norm_squared(), mp.dot(&dp), mp.norm_squared() - r2, graze) {
+        if let Some(t) = first_root(
+            dp.norm_squared(),
+            mp.dot(&dp),
+            mp.norm_squared() - r2,
+            graze,
+        ) {
             let c = start + motion * t;
             let u = (c - a).dot(&e) / ee;
-            if (0.0..=1.0).contains(&u) {
+            if t <= t_max && (0.0..=1.0).contains(&u) {
                 let x = a + e * u;
                 if let Some(nrm) = (c - x).try_normalize(0.0) {
                     consider(t, x, nrm);
@@ -168,7 +207,7 @@ impl Part {
     /// the lowest triangle index. Allocation-free.
     pub fn cast_sphere(&self, start: &Point, motion: &Vector, radius: f64) -> Option<SphereHit> {
         let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
-        if !(radius >= 0.0) || !finite(&start.coords) || !finite(motion) {
+        if !super::non_negative(radius) || !finite(&start.coords) || !finite(motion) {
             return None;
         }
         if motion.norm_squared() == 0.0 {
@@ -197,7 +236,8 @@ impl Part {
             let node = &nodes[ni as usize];
             if node.is_leaf() {
                 for &tri in self.bvh().leaf_triangles(node) {
-                    let Some(h) = cast_sphere_triangle(start, motion, radius, &self.corners(tri))
+                    let Some(h) =
+                        cast_sphere_triangle(start, motion, radius, &self.corners(tri), best_t)
                     else {
                         continue;
                     };

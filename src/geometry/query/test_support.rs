@@ -164,7 +164,7 @@ pub fn brute_cast(part: &Part, s: &Point, d: &Vector, r: f64) -> Option<SphereHi
     }
     let mut best: Option<SphereHit> = None;
     for i in 0..part.triangle_count() {
-        if let Some(h) = cast_sphere_triangle(s, d, r, &part.mesh().triangle(i)) {
+        if let Some(h) = cast_sphere_triangle(s, d, r, &part.mesh().triangle(i), 1.0) {
             if best.is_none_or(|b| h.t < b.t) {
                 best = Some(SphereHit {
                     t: h.t,

@@ -140,7 +140,11 @@ fn overlap_tests_match_brute_force() {
 
             let rot = UnitQuaternion::from_scaled_axis(rng.direction() * rng.range(0.0, 3.0));
             let pose = Isometry::from_parts(Translation3::from(c.coords), rot);
-            let half = Vector::new(rng.range(0.05, 3.0), rng.range(0.05, 3.0), rng.range(0.05, 3.0));
+            let half = Vector::new(
+                rng.range(0.05, 3.0),
+                rng.range(0.05, 3.0),
+                rng.range(0.05, 3.0),
+            );
             let local = |i: usize| tri(i).map(|p| pose.inverse_transform_point(&p));
             let brute = (0..n).any(|i| triangle_box_overlap(&local(i), &half));
             let got = part.intersects_cuboid(&pose, &half);
@@ -160,21 +164,29 @@ fn queries_are_deterministic_and_reject_bad_input() {
     let part = Part::new(triangle_soup(&mut rng, 200));
     let s = Point::new(-15.0, 0.3, 0.2);
     let d = Vector::new(30.0, 0.1, -0.2);
-    let a = part.cast_sphere(&s, &d, 0.7).map(|h| (h.t, h.triangle, h.point, h.normal));
+    let a = part
+        .cast_sphere(&s, &d, 0.7)
+        .map(|h| (h.t, h.triangle, h.point, h.normal));
     for _ in 0..5 {
-        let b = part.cast_sphere(&s, &d, 0.7).map(|h| (h.t, h.triangle, h.point, h.normal));
+        let b = part
+            .cast_sphere(&s, &d, 0.7)
+            .map(|h| (h.t, h.triangle, h.point, h.normal));
         assert_eq!(a, b);
     }
     assert!(a.is_some());
     assert!(part.cast_sphere(&s, &Vector::zeros(), 0.7).is_none());
     assert!(part.cast_sphere(&s, &d, f64::NAN).is_none());
     assert!(part.cast_sphere(&s, &d, -1.0).is_none());
-    assert!(part.closest_point(&Point::new(f64::NAN, 0.0, 0.0), 1.0).is_none());
+    assert!(part
+        .closest_point(&Point::new(f64::NAN, 0.0, 0.0), 1.0)
+        .is_none());
     assert!(part.closest_point(&s, -1.0).is_none());
     assert!(part.intersects_ball(&s, f64::NAN).is_none());
     let empty = Part::new(Mesh::default());
     assert!(empty.closest_point(&s, f64::INFINITY).is_none());
     assert!(empty.cast_sphere(&s, &d, 1.0).is_none());
-    assert!(empty.intersects_cuboid(&Isometry::identity(), &Vector::new(1.0, 1.0, 1.0)).is_none());
+    assert!(empty
+        .intersects_cuboid(&Isometry::identity(), &Vector::new(1.0, 1.0, 1.0))
+        .is_none());
     assert_eq!(empty.triangle_count(), 0);
 }

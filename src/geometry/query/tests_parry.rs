@@ -58,12 +58,16 @@ fn distance_and_overlaps_match_parry() {
             let p = rng.point(13.0);
             let theirs = query::distance(&id, &tm, &at(&p), &Ball::new(0.0)).expect("distance");
             let ours = part.closest_point(&p, f64::INFINITY).map(|c| c.distance);
-            assert!((ours.unwrap_or(f64::NAN) - theirs).abs() < 1e-9, "{name} {p}");
+            assert!(
+                (ours.unwrap_or(f64::NAN) - theirs).abs() < 1e-9,
+                "{name} {p}"
+            );
             let d = theirs;
 
             let r = rng.range(0.05, 3.0);
             if (d - r).abs() > 1e-9 {
-                let theirs = query::intersection_test(&id, &tm, &at(&p), &Ball::new(r)).expect("ball");
+                let theirs =
+                    query::intersection_test(&id, &tm, &at(&p), &Ball::new(r)).expect("ball");
                 assert_eq!(part.intersects_ball(&p, r).is_some(), theirs, "{name} ball");
                 agree[0] += theirs as usize;
             }
@@ -73,21 +77,36 @@ fn distance_and_overlaps_match_parry() {
             let theirs = query::intersection_test(&id, &tm, &id, &cap).expect("capsule");
             let dist = query::distance(&id, &tm, &id, &Capsule::new(p, b, 0.0)).expect("seg");
             if (dist - r).abs() > 1e-7 {
-                assert_eq!(part.intersects_capsule(&p, &b, r).is_some(), theirs, "{name} capsule");
+                assert_eq!(
+                    part.intersects_capsule(&p, &b, r).is_some(),
+                    theirs,
+                    "{name} capsule"
+                );
                 agree[1] += theirs as usize;
             }
 
             let rot = UnitQuaternion::from_scaled_axis(rng.direction() * rng.range(0.0, 3.0));
             let pose = Isometry::from_parts(Translation3::from(p.coords), rot);
-            let half = Vector::new(rng.range(0.05, 3.0), rng.range(0.05, 3.0), rng.range(0.05, 3.0));
-            let theirs = query::intersection_test(&id, &tm, &pose, &Cuboid::new(half)).expect("box");
+            let half = Vector::new(
+                rng.range(0.05, 3.0),
+                rng.range(0.05, 3.0),
+                rng.range(0.05, 3.0),
+            );
+            let theirs =
+                query::intersection_test(&id, &tm, &pose, &Cuboid::new(half)).expect("box");
             // Skip boxes that merely graze: parry's GJK decides those within its own epsilon.
-            let grown = query::intersection_test(&id, &tm, &pose, &Cuboid::new(half.add_scalar(1e-7)))
-                .expect("box");
-            let shrunk = query::intersection_test(&id, &tm, &pose, &Cuboid::new(half.add_scalar(-1e-7)))
-                .expect("box");
+            let grown =
+                query::intersection_test(&id, &tm, &pose, &Cuboid::new(half.add_scalar(1e-7)))
+                    .expect("box");
+            let shrunk =
+                query::intersection_test(&id, &tm, &pose, &Cuboid::new(half.add_scalar(-1e-7)))
+                    .expect("box");
             if grown == shrunk {
-                assert_eq!(part.intersects_cuboid(&pose, &half).is_some(), theirs, "{name} box");
+                assert_eq!(
+                    part.intersects_cuboid(&pose, &half).is_some(),
+                    theirs,
+                    "{name} box"
+                );
                 agree[2] += theirs as usize;
                 agree[3] += !theirs as usize;
             }
@@ -116,8 +135,9 @@ fn sphere_cast_matches_parry() {
                 continue; // parry's rules for starting in contact differ; tested elsewhere
             }
             let ours = part.cast_sphere(&s, &d, r);
-            let theirs = query::cast_shapes(&id, &Vector::zeros(), &tm, &at(&s), &d, &Ball::new(r), opts)
-                .expect("cast");
+            let theirs =
+                query::cast_shapes(&id, &Vector::zeros(), &tm, &at(&s), &d, &Ball::new(r), opts)
+                    .expect("cast");
             match (ours, theirs) {
                 (Some(o), Some(t)) => {
                     compared += 1;
@@ -141,11 +161,16 @@ fn sphere_cast_matches_parry() {
                     let closest = (0..=2000)
                         .map(|k| mesh_distance(&part, &(s + d * (k as f64 / 2000.0))))
                         .fold(f64::INFINITY, f64::min);
-                    assert!((closest - r).abs() < 1e-3, "{name} s {s} d {d} r {r}: {o:?} vs {t:?}");
+                    assert!(
+                        (closest - r).abs() < 1e-3,
+                        "{name} s {s} d {d} r {r}: {o:?} vs {t:?}"
+                    );
                 }
             }
         }
     }
-    println!("compared {compared} hits with parry; worst |Δt|·|d| = {worst:e} mm, |Δn| = {worst_n:e}");
+    println!(
+        "compared {compared} hits with parry; worst |Δt|·|d| = {worst:e} mm, |Δn| = {worst_n:e}"
+    );
     assert!(compared > 100, "{compared}");
 }

@@ -71,7 +71,11 @@ fn thin_wall_is_never_crossed() {
             }
             // The centre stays on its side, at least r from the face (up to rounding).
             let clearance = side * (p.z - face_z);
-            assert!(clearance >= r - 1e-9, "trial {trial}: crossed to z = {}", p.z);
+            assert!(
+                clearance >= r - 1e-9,
+                "trial {trial}: crossed to z = {}",
+                p.z
+            );
             assert!(mesh_distance(&part, &p) >= r - 1e-9);
         }
     }
@@ -87,7 +91,11 @@ fn resting_sphere_slides_freely_and_stops_when_pushed() {
     for d in [Vector::new(0.7, 0.2, 0.0), Vector::new(-3.0, 1.0, 0.0)] {
         assert!(part.cast_sphere(&p, &d, r).is_none(), "tangential {d}");
     }
-    assert!(part.cast_sphere(&p, &Vector::new(0.1, 0.0, 0.3), r).is_none(), "away");
+    assert!(
+        part.cast_sphere(&p, &Vector::new(0.1, 0.0, 0.3), r)
+            .is_none(),
+        "away"
+    );
     for d in [Vector::new(0.0, 0.0, -0.4), Vector::new(0.5, 0.3, -0.01)] {
         let h = part.cast_sphere(&p, &d, r).expect("pushing in is a hit");
         assert_eq!(h.t, 0.0);
@@ -99,7 +107,11 @@ fn resting_sphere_slides_freely_and_stops_when_pushed() {
     // A tilted slab: the resting distance r is only exact up to rounding, which the
     // tangent tolerance absorbs.
     let rot = Rotation3::from_axis_angle(&Unit::new_normalize(Vector::new(0.3, -1.0, 0.4)), 0.7);
-    let mut mesh = grid_box(Point::new(-20.0, -20.0, 0.0), Point::new(20.0, 20.0, 0.5), 4);
+    let mut mesh = grid_box(
+        Point::new(-20.0, -20.0, 0.0),
+        Point::new(20.0, 20.0, 0.5),
+        4,
+    );
     for v in &mut mesh.vertices {
         *v = rot * *v;
     }
@@ -112,8 +124,16 @@ fn resting_sphere_slides_freely_and_stops_when_pushed() {
         let p = on_face + n * r;
         let d = (t1 * rng.range(-1.0, 1.0) + t2 * rng.range(-1.0, 1.0)) * 2.0;
         let h = part.cast_sphere(&p, &d, r);
-        assert!(h.is_none(), "tangential on tilted face {h:?} {} {} n {n} d {d} dn {}", d.dot(&n), mesh_distance(&part, &p) - r, h.map_or(0.0, |h| h.normal.dot(&d)));
-        let h = part.cast_sphere(&p, &(d - n * 0.01), r).expect("into the tilted face");
+        assert!(
+            h.is_none(),
+            "tangential on tilted face {h:?} {} {} n {n} d {d} dn {}",
+            d.dot(&n),
+            mesh_distance(&part, &p) - r,
+            h.map_or(0.0, |h| h.normal.dot(&d))
+        );
+        let h = part
+            .cast_sphere(&p, &(d - n * 0.01), r)
+            .expect("into the tilted face");
         assert!(h.t < 1e-6, "{}", h.t);
         assert!((h.normal - n).norm() < 1e-9);
     }
@@ -125,9 +145,15 @@ fn hit_on_an_edge_and_a_corner_reports_the_right_normal() {
     let r = 0.5;
     // Straight down onto the slab's edge line at x = 20 from beyond it: edge contact.
     let s = Point::new(20.0 + 0.3, 0.0, 0.5 + 2.0);
-    let h = part.cast_sphere(&s, &Vector::new(0.0, 0.0, -3.0), r).expect("edge");
+    let h = part
+        .cast_sphere(&s, &Vector::new(0.0, 0.0, -3.0), r)
+        .expect("edge");
     let c = s + Vector::new(0.0, 0.0, -3.0) * h.t;
-    assert!((h.point - Point::new(20.0, 0.0, 0.5)).norm() < 1e-9, "{}", h.point);
+    assert!(
+        (h.point - Point::new(20.0, 0.0, 0.5)).norm() < 1e-9,
+        "{}",
+        h.point
+    );
     assert!(((c - h.point).norm() - r).abs() < 1e-12);
     assert!((h.normal - Vector::new(0.3, 0.0, 0.4).normalize()).norm() < 1e-9);
     // Diagonally onto the corner.

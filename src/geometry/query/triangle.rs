@@ -184,13 +184,29 @@ mod tests {
     fn regions_report_their_feature() {
         let t = tri();
         let cases = [
-            (Point::new(0.5, 0.5, 3.0), Point::new(0.5, 0.5, 0.0), Feature::Face),
+            (
+                Point::new(0.5, 0.5, 3.0),
+                Point::new(0.5, 0.5, 0.0),
+                Feature::Face,
+            ),
             (Point::new(-1.0, -1.0, 1.0), t[0], Feature::Vertex(0)),
             (Point::new(3.0, -1.0, 0.0), t[1], Feature::Vertex(1)),
             (Point::new(-0.5, 3.0, -2.0), t[2], Feature::Vertex(2)),
-            (Point::new(1.0, -1.0, 0.0), Point::new(1.0, 0.0, 0.0), Feature::Edge(0)),
-            (Point::new(2.0, 2.0, 0.0), Point::new(1.0, 1.0, 0.0), Feature::Edge(1)),
-            (Point::new(-1.0, 1.0, 1.0), Point::new(0.0, 1.0, 0.0), Feature::Edge(2)),
+            (
+                Point::new(1.0, -1.0, 0.0),
+                Point::new(1.0, 0.0, 0.0),
+                Feature::Edge(0),
+            ),
+            (
+                Point::new(2.0, 2.0, 0.0),
+                Point::new(1.0, 1.0, 0.0),
+                Feature::Edge(1),
+            ),
+            (
+                Point::new(-1.0, 1.0, 1.0),
+                Point::new(0.0, 1.0, 0.0),
+                Feature::Edge(2),
+            ),
         ];
         for (p, want, feat) in cases {
             let (c, f) = closest_point_on_triangle(&p, &t);
