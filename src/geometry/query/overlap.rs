@@ -35,7 +35,8 @@ impl Part {
         let r2 = radius * radius;
         let d = b - a;
         let d = [d.x, d.y, d.z];
-        let margin = radius * (1.0 + 1e-12) + f64::MIN_POSITIVE;
+        let scale = a.coords.amax().max(b.coords.amax()) + radius;
+        let margin = radius + 1e-12 * scale + f64::MIN_POSITIVE;
         self.first_overlap(
             |n| n.segment_entry(a, &d, margin, 1.0).is_some(),
             |tri| segment_triangle_distance_squared(a, b, tri) <= r2,

@@ -200,11 +200,17 @@ impl Part {
     /// and returns the first contact: the smallest `t ∈ [0, 1]` at which it touches a
     /// triangle (either face) while approaching it.
     ///
-    /// A triangle the sphere already overlaps at `t = 0` is a hit at `t = 0` only if the
-    /// motion takes the centre towards that triangle's closest point (beyond
-    /// [`TANGENT_TOLERANCE`]); otherwise it is ignored, as it cannot be hit later. A
-    /// zero-length or non-finite motion, or a negative radius, returns `None`. Ties go to
-    /// the lowest triangle index. Allocation-free.
+    /// A triangle the sphere already overlaps at `t = 0` (within `radius +`
+    /// [`CONTACT_SLACK`]) is a hit at `t = 0` only if the motion takes the centre towards
+    /// that triangle's closest point (beyond [`TANGENT_TOLERANCE`]); otherwise it is
+    /// ignored, as it cannot be hit later. Later contacts count only while approaching
+    /// (same tolerance), and a pass that would sink into an edge or corner by no more
+    /// than `CONTACT_SLACK` is a graze, not a hit. So a sphere resting at `r` slides
+    /// freely, and no cast lets it sink deeper than about
+    /// `CONTACT_SLACK + TANGENT_TOLERANCE · |motion|`.
+    ///
+    /// A zero-length or non-finite motion, or a negative radius, returns `None`. Ties go
+    /// to the lowest triangle index. Allocation-free.
     pub fn cast_sphere(&self, start: &Point, motion: &Vector, radius: f64) -> Option<SphereHit> {
         let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
         if !super::non_negative(radius) || !finite(&start.coords) || !finite(motion) {
