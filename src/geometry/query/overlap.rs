@@ -13,7 +13,7 @@ use crate::math::{Isometry, Point, Vector};
 impl Part {
     /// A triangle within `radius` of `center`, if any. Allocation-free.
     pub fn intersects_ball(&self, center: &Point, radius: f64) -> Option<u32> {
-        if !(radius >= 0.0) || !is_finite(&center.coords) {
+        if !super::non_negative(radius) || !is_finite(&center.coords) {
             return None;
         }
         let r2 = radius * radius;
@@ -29,13 +29,14 @@ impl Part {
     /// A triangle within `radius` of the segment `a b` (a capsule), if any.
     /// Allocation-free.
     pub fn intersects_capsule(&self, a: &Point, b: &Point, radius: f64) -> Option<u32> {
-        if !(radius >= 0.0) || !is_finite(&a.coords) || !is_finite(&b.coords) {
+        if !super::non_negative(radius) || !is_finite(&a.coords) || !is_finite(&b.coords) {
             return None;
         }
         let r2 = radius * radius;
         let d = b - a;
         let d = [d.x, d.y, d.z];
-        let margin = radius * (1.0 + 1e-12) + f64::MIN_POSITIVE;
+        let scale = a.coords.amax().max(b.coords.amax()) + radius;
+        let margin = radius + 1e-12 * scale + f64::MIN_POSITIVE;
         self.first_overlap(
             |n| n.segment_entry(a, &d, margin, 1.0).is_some(),
             |tri| segment_triangle_distance_squared(a, b, tri) <= r2,

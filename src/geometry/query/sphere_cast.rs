@@ -9,8 +9,15 @@ use crate::math::{Point, Vector};
 /// sphere that already touches a triangle at `t = 0`: approaching means
 /// `motion · u < -TANGENT_TOLERANCE · |motion|` with `u` the unit vector from the
 /// closest point to the centre. It keeps a proxy resting at exactly `r` (up to rounding)
-/// free to slide; the most it lets the sphere sink per cast is `1e-10 · |motion|`.
+/// free to slide.
 pub const TANGENT_TOLERANCE: f64 = 1e-10;
+
+/// A triangle within `radius + CONTACT_SLACK` (mm) of the start counts as touched at
+/// `t = 0` (and is then subject to the approaching rule), so that a proxy left at
+/// `r` plus rounding noise does not register a spurious contact at a tiny `t` while
+/// sliding. Together with [`TANGENT_TOLERANCE`], the most a cast lets the sphere sink into
+/// a triangle is `CONTACT_SLACK + TANGENT_TOLERANCE · |motion|`.
+pub const CONTACT_SLACK: f64 = 1e-9;
 
 /// Result of [`Part::cast_sphere`].
 #[derive(Clone, Copy, Debug)]
@@ -36,20 +43,59 @@ pub struct TriangleHit {
     pub normal: Vector,
 }
 
-/// Earliest `t ∈ [0, 1]` at which a sphere of `radius` whose centre moves from `start` by
-/// `motion` touches the (two-sided) triangle while approaching it; see
-/// [`Part::cast_sphere`] for the rules at `t = 0`.
+/// Earliest `t ∈ [0, t_max]` (`t_max ≤ 1`) at which a sphere of `radius` whose centre
+/// moves from `start` by `motion` touches the (two-sided) triangle while approaching it;
+/// see [`Part::cast_sphere`] for the rules at `t = 0` and for grazes.
 pub fn cast_sphere_triangle(
     start: &Point,
     motion: &Vector,
     radius: f64,
     tri: &[Point; 3],
+    t_max: f64,
 ) -> Option<TriangleHit> {
+    let touch = radius + CONTACT_SLACK;
+    // Cheap rejects: the swept box, then the triangle's plane, never come within reach.
+    let end = start + motion * t_max;
+    for i in 0..3 {
+        let lo = start[i].min(end[i]) - touch;
+        let hi = start[i].max(end[i]) + touch;
+        if tri[0][i].max(tri[1][i]).max(tri[2][i]) < lo
+            || tri[0][i].min(tri[1][i]).min(tri[2][i]) > hi
+        {
+            return None;
+        }
+    }
+    // Bounding sphere of the triangle (about its centroid) against the swept capsule.
+    let centroid = Point::from((tri[0].coords + tri[1].coords + tri[2].coords) / 3.0);
+    let bound2 = tri
+        .iter()
+        .map(|v| (v - centroid).norm_squared())
+        .fold(0.0, f64::max);
+    let seg = end - start;
+    let rel = centroid - start;
+    let seg2 = seg.norm_squared();
+    let along = if seg2 > 0.0 {
+        (rel.dot(&seg) / seg2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let reach = touch + bound2.sqrt();
+    if (rel - seg * along).norm_squared() > reach * reach * (1.0 + 1e-12) {
+        return None;
+    }
+    let n_raw = (tri[1] - tri[0]).cross(&(tri[2] - tri[0]));
+    let n = n_raw.try_normalize(0.0)?;
+    let h0 = n.dot(&(start - tri[0]));
+    let h1 = n.dot(&(end - tri[0]));
+    if (h0 > touch && h1 > touch) || (h0 < -touch && h1 < -touch) {
+        return None;
+    }
+
     let r2 = radius * radius;
     let (q0, _) = closest_point_on_triangle(start, tri);
     let w = start - q0;
     let w2 = w.norm_squared();
-    if w2 <= r2 {
+    if w2 <= touch * touch {
         // Already touching: a hit now if approaching, else never (distance is convex).
         let wn = w2.sqrt();
         if wn > 0.0 && motion.dot(&w) < -TANGENT_TOLERANCE * motion.norm() * wn {
@@ -62,32 +108,34 @@ pub fn cast_sphere_triangle(
         return None;
     }
     let mut best: Option<TriangleHit> = None;
+    // A touch counts only while approaching: `motion · normal` is the rate of change of
+    // the distance, so this drops grazing touches (e.g. sliding at exactly r across an
+    // edge shared by two coplanar triangles). By convexity a dropped graze lets the
+    // sphere sink at most `TANGENT_TOLERANCE · |motion|`.
+    let approach = -TANGENT_TOLERANCE * motion.norm();
     let mut consider = |t: f64, point: Point, normal: Vector| {
-        if t <= 1.0 && best.is_none_or(|b| t < b.t) {
+        if t <= t_max && motion.dot(&normal) < approach && best.is_none_or(|b| t < b.t) {
             best = Some(TriangleHit { t, point, normal });
         }
     };
 
     // Face: the plane offset by r towards the start side, contact inside the triangle.
-    let n_raw = (tri[1] - tri[0]).cross(&(tri[2] - tri[0]));
-    if let Some(n) = n_raw.try_normalize(0.0) {
-        let h0 = n.dot(&(start - tri[0]));
-        let ns = if h0 >= 0.0 { n } else { -n };
-        let h = h0.abs();
-        let speed = -motion.dot(&ns);
-        if h > radius && speed > 0.0 {
-            let t = (h - radius) / speed;
-            if t <= 1.0 {
-                let c = start + motion * t;
-                let x = c - ns * radius;
-                if inside_prism(&x, tri, &n_raw) {
-                    consider(t, x, ns);
-                }
+    let ns = if h0 >= 0.0 { n } else { -n };
+    let h = h0.abs();
+    let speed = -motion.dot(&ns);
+    if h > radius && speed > 0.0 {
+        let t = (h - radius) / speed;
+        if t <= t_max {
+            let c = start + motion * t;
+            let x = c - ns * radius;
+            if inside_prism(&x, tri, &n_raw) {
+                consider(t, x, ns);
             }
         }
     }
 
     // Edges: ray against the infinite cylinder, contact within the edge.
+    let graze = CONTACT_SLACK * (2.0 * radius - CONTACT_SLACK);
     for k in 0..3 {
         let a = tri[k];
         let e = tri[(k + 1) % 3] - a;
@@ -95,10 +143,15 @@ pub fn cast_sphere_triangle(
         let m = start - a;
         let mp = m - e * (m.dot(&e) / ee);
         let dp = motion - e * (motion.dot(&e) / ee);
-        if let Some(t) = first_root(dp.norm_squared(), mp.dot(&dp), mp.norm_squared() - r2) {
+        if let Some(t) = first_root(
+            dp.norm_squared(),
+            mp.dot(&dp),
+            mp.norm_squared() - r2,
+            graze,
+        ) {
             let c = start + motion * t;
             let u = (c - a).dot(&e) / ee;
-            if (0.0..=1.0).contains(&u) {
+            if t <= t_max && (0.0..=1.0).contains(&u) {
                 let x = a + e * u;
                 if let Some(nrm) = (c - x).try_normalize(0.0) {
                     consider(t, x, nrm);
@@ -111,7 +164,7 @@ pub fn cast_sphere_triangle(
     let a2 = motion.norm_squared();
     for v in tri {
         let m = start - v;
-        if let Some(t) = first_root(a2, m.dot(motion), m.norm_squared() - r2) {
+        if let Some(t) = first_root(a2, m.dot(motion), m.norm_squared() - r2, graze) {
             let c = start + motion * t;
             if let Some(nrm) = (c - v).try_normalize(0.0) {
                 consider(t, *v, nrm);
@@ -122,15 +175,20 @@ pub fn cast_sphere_triangle(
 }
 
 /// Smaller root of `a t² + 2 b t + c = 0` for a start outside (`c > 0`) and approaching
-/// (`b < 0`), when the roots are real and distinct; computed in the cancellation-free form
-/// `c / (-b + √(b² − a c))`, which stays finite when `a → 0`.
+/// (`b < 0`), computed in the cancellation-free form `c / (-b + √(b² − a c))`, which
+/// stays finite when `a → 0`.
+///
+/// Here `|m + t d|² − r²` is the quadratic, so `(b² − a c) / a = r² − (closest approach)²`.
+/// A pass that would sink into the cylinder / sphere by no more than `CONTACT_SLACK`
+/// (`b² − a c ≤ a · graze`) is a graze, not a hit: its root and normal are
+/// ill-conditioned (errors ~ √ε), and ignoring it costs at most that slack.
 #[inline]
-fn first_root(a: f64, b: f64, c: f64) -> Option<f64> {
+fn first_root(a: f64, b: f64, c: f64, graze: f64) -> Option<f64> {
     if !(c > 0.0 && b < 0.0) {
         return None;
     }
     let disc = b * b - a * c;
-    if !(disc > 0.0) {
+    if !(disc > 0.0 && disc > a * graze) {
         return None;
     }
     let t = c / (-b + disc.sqrt());
@@ -142,14 +200,20 @@ impl Part {
     /// and returns the first contact: the smallest `t ∈ [0, 1]` at which it touches a
     /// triangle (either face) while approaching it.
     ///
-    /// A triangle the sphere already overlaps at `t = 0` is a hit at `t = 0` only if the
-    /// motion takes the centre towards that triangle's closest point (beyond
-    /// [`TANGENT_TOLERANCE`]); otherwise it is ignored, as it cannot be hit later. A
-    /// zero-length or non-finite motion, or a negative radius, returns `None`. Ties go to
-    /// the lowest triangle index. Allocation-free.
+    /// A triangle the sphere already overlaps at `t = 0` (within `radius +`
+    /// [`CONTACT_SLACK`]) is a hit at `t = 0` only if the motion takes the centre towards
+    /// that triangle's closest point (beyond [`TANGENT_TOLERANCE`]); otherwise it is
+    /// ignored, as it cannot be hit later. Later contacts count only while approaching
+    /// (same tolerance), and a pass that would sink into an edge or corner by no more
+    /// than `CONTACT_SLACK` is a graze, not a hit. So a sphere resting at `r` slides
+    /// freely, and no cast lets it sink deeper than about
+    /// `CONTACT_SLACK + TANGENT_TOLERANCE · |motion|`.
+    ///
+    /// A zero-length or non-finite motion, or a negative radius, returns `None`. Ties go
+    /// to the lowest triangle index. Allocation-free.
     pub fn cast_sphere(&self, start: &Point, motion: &Vector, radius: f64) -> Option<SphereHit> {
         let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
-        if !(radius >= 0.0) || !finite(&start.coords) || !finite(motion) {
+        if !super::non_negative(radius) || !finite(&start.coords) || !finite(motion) {
             return None;
         }
         if motion.norm_squared() == 0.0 {
@@ -178,7 +242,8 @@ impl Part {
             let node = &nodes[ni as usize];
             if node.is_leaf() {
                 for &tri in self.bvh().leaf_triangles(node) {
-                    let Some(h) = cast_sphere_triangle(start, motion, radius, &self.corners(tri))
+                    let Some(h) =
+                        cast_sphere_triangle(start, motion, radius, &self.corners(tri), best_t)
                     else {
                         continue;
                     };
