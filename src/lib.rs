@@ -10,6 +10,7 @@ pub mod geometry;
 pub mod haptics;
 pub mod machine;
 pub mod math;
+pub mod path;
 pub mod plan;
 pub mod project;
 pub mod replay;

@@ -98,9 +98,9 @@ fn touch_script(part: &Path, units: Units, mesh: &Mesh, count: usize, seed: u64)
         }
         start.get_or_insert(high);
         let p = |q: Point| format!("({:.9}, {:.9}, {:.9})", q.x, q.y, q.z);
-        let _ = write!(
+        let _ = writeln!(
             steps,
-            "Move(to: {h}, speed: 300.0), Move(to: {a}, speed: 200.0), Move(to: {p}, speed: 20.0), Hold(ms: 30), Click, Move(to: {a}, speed: 100.0), Move(to: {h}, speed: 300.0),\n",
+            "Move(to: {h}, speed: 300.0), Move(to: {a}, speed: 200.0), Move(to: {p}, speed: 20.0), Hold(ms: 30), Click, Move(to: {a}, speed: 100.0), Move(to: {h}, speed: 300.0),",
             h = p(high),
             a = p(above),
             p = p(press)

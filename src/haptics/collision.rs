@@ -36,7 +36,7 @@ pub fn invalid_contact(scene: &HapticScene, tip: &Point) -> Option<InvalidContac
         if c.component == Component::Tip {
             continue;
         }
-        if lowest_z(c) < scene.table_top_z {
+        if c.lowest_z() < scene.table_top_z {
             return Some(InvalidContact {
                 component: c.component,
                 obstacle: Obstacle::Table,
@@ -50,24 +50,6 @@ pub fn invalid_contact(scene: &HapticScene, tip: &Point) -> Option<InvalidContac
         }
     }
     None
-}
-
-fn lowest_z(c: &PosedComponent) -> f64 {
-    match c.shape {
-        ComponentShape::Ball(b) => c.pose.translation.z - b.radius,
-        ComponentShape::Capsule(cap) => {
-            let a = c.pose * cap.segment.a;
-            let b = c.pose * cap.segment.b;
-            a.z.min(b.z) - cap.radius
-        }
-        ComponentShape::Cuboid(cub) => {
-            let r = c.pose.rotation.to_rotation_matrix();
-            let m = r.matrix();
-            let h = cub.half_extents;
-            c.pose.translation.z
-                - (m[(2, 0)].abs() * h.x + m[(2, 1)].abs() * h.y + m[(2, 2)].abs() * h.z)
-        }
-    }
 }
 
 fn touches_part(scene: &HapticScene, c: &PosedComponent) -> bool {

@@ -6,6 +6,7 @@
 pub mod closest_point;
 pub mod overlap;
 pub mod sphere_cast;
+pub mod swept;
 pub mod triangle;
 
 pub use closest_point::{ClosestPoint, Feature};

@@ -76,7 +76,7 @@ impl Part {
     }
 
     /// Depth-first search for the first triangle passing `hit` under nodes passing `node_ok`.
-    fn first_overlap(
+    pub(crate) fn first_overlap(
         &self,
         node_ok: impl Fn(&BvhNode) -> bool,
         hit: impl Fn(&[Point; 3]) -> bool,

@@ -14,8 +14,14 @@ use crate::math::{Isometry, Point, Vector};
 impl Part {
     /// A triangle within `radius` of the parallelogram swept by segment `p q` moving by
     /// `motion` (the capsule p q r translated along `motion`), if any.
-    pub fn intersects_swept_capsule(&self, p: &Point, q: &Point, motion: &Vector, radius: f64) -> Option<u32> {
-        if !(radius.is_finite() && radius >= 0.0) || !finite(&[p.coords, q.coords, *motion]) {
+    pub fn intersects_swept_capsule(
+        &self,
+        p: &Point,
+        q: &Point,
+        motion: &Vector,
+        radius: f64,
+    ) -> Option<u32> {
+        if !(radius.is_finite() && radius >= 0.0 && finite(&[p.coords, q.coords, *motion])) {
             return None;
         }
         let quad = [*p, *q, q + motion, p + motion];
@@ -30,13 +36,24 @@ impl Part {
         let halves = [[quad[0], quad[1], quad[2]], [quad[0], quad[2], quad[3]]];
         self.first_overlap(
             |n| n.overlaps(&lo, &hi),
-            |tri| halves.iter().any(|h| triangle_triangle_distance_squared(h, tri) <= r2),
+            |tri| {
+                halves
+                    .iter()
+                    .any(|h| triangle_triangle_distance_squared(h, tri) <= r2)
+            },
         )
     }
 
     /// A triangle overlapping the box (`half_extents`, at `pose`) swept by `motion`, if any.
-    pub fn intersects_swept_cuboid(&self, pose: &Isometry, half_extents: &Vector, motion: &Vector) -> Option<u32> {
-        if !finite(&[pose.translation.vector, *half_extents, *motion]) || half_extents.iter().any(|h| *h < 0.0) {
+    pub fn intersects_swept_cuboid(
+        &self,
+        pose: &Isometry,
+        half_extents: &Vector,
+        motion: &Vector,
+    ) -> Option<u32> {
+        if !finite(&[pose.translation.vector, *half_extents, *motion])
+            || half_extents.iter().any(|h| *h < 0.0)
+        {
             return None;
         }
         let m = pose.rotation.to_rotation_matrix();
@@ -44,7 +61,10 @@ impl Part {
         let c = pose.translation.vector;
         let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
         for i in 0..3 {
-            let e = (0..3).map(|j| m[(i, j)].abs() * half_extents[j]).sum::<f64>() * (1.0 + 1e-12);
+            let e = (0..3)
+                .map(|j| m[(i, j)].abs() * half_extents[j])
+                .sum::<f64>()
+                * (1.0 + 1e-12);
             lo[i] = c[i] - e + motion[i].min(0.0);
             hi[i] = c[i] + e + motion[i].max(0.0);
         }
@@ -135,23 +155,45 @@ mod tests {
 
     fn wall() -> Part {
         // a 0.5 mm wall x in [-0.25, 0.25]
-        Part::new(box_mesh(Point::new(-0.25, -20.0, 0.0), Point::new(0.25, 20.0, 40.0)))
+        Part::new(box_mesh(
+            Point::new(-0.25, -20.0, 0.0),
+            Point::new(0.25, 20.0, 40.0),
+        ))
     }
 
     #[test]
     fn swept_capsule_finds_a_thin_wall_between_its_ends() {
         let part = wall();
         let (p, q) = (Point::new(-5.0, 0.0, 10.0), Point::new(-5.0, 0.0, 30.0));
-        assert!(part.intersects_swept_capsule(&p, &q, &Vector::new(10.0, 0.0, 0.0), 0.5).is_some());
+        assert!(part
+            .intersects_swept_capsule(&p, &q, &Vector::new(10.0, 0.0, 0.0), 0.5)
+            .is_some());
         // neither end touches
         assert!(part.intersects_capsule(&p, &q, 0.5).is_none());
-        let (p2, q2) = (p + Vector::new(10.0, 0.0, 0.0), q + Vector::new(10.0, 0.0, 0.0));
+        let (p2, q2) = (
+            p + Vector::new(10.0, 0.0, 0.0),
+            q + Vector::new(10.0, 0.0, 0.0),
+        );
         assert!(part.intersects_capsule(&p2, &q2, 0.5).is_none());
         // passing above the wall: clear; just grazing the top within the radius: hit
         let above = Vector::new(0.0, 0.0, 41.0);
-        assert!(part.intersects_swept_capsule(&(p + above), &(q + above), &Vector::new(10.0, 0.0, 0.0), 0.5).is_none());
+        assert!(part
+            .intersects_swept_capsule(
+                &(p + above),
+                &(q + above),
+                &Vector::new(10.0, 0.0, 0.0),
+                0.5
+            )
+            .is_none());
         let graze = Vector::new(0.0, 0.0, 30.4);
-        assert!(part.intersects_swept_capsule(&(p + graze), &(q + graze), &Vector::new(10.0, 0.0, 0.0), 0.5).is_some());
+        assert!(part
+            .intersects_swept_capsule(
+                &(p + graze),
+                &(q + graze),
+                &Vector::new(10.0, 0.0, 0.0),
+                0.5
+            )
+            .is_some());
     }
 
     #[test]
@@ -160,19 +202,33 @@ mod tests {
         let half = Vector::new(2.0, 2.0, 5.0);
         let start = Isometry::translation(-10.0, 0.0, 20.0);
         assert!(part.intersects_cuboid(&start, &half).is_none());
-        assert!(part.intersects_swept_cuboid(&start, &half, &Vector::new(20.0, 0.0, 0.0)).is_some());
-        assert!(part.intersects_swept_cuboid(&start, &half, &Vector::new(7.0, 0.0, 0.0)).is_none());
+        assert!(part
+            .intersects_swept_cuboid(&start, &half, &Vector::new(20.0, 0.0, 0.0))
+            .is_some());
+        assert!(part
+            .intersects_swept_cuboid(&start, &half, &Vector::new(7.0, 0.0, 0.0))
+            .is_none());
         // diagonal over the top corner region: a rotated box going up and over
         let high = Isometry::translation(-10.0, 0.0, 46.0);
-        assert!(part.intersects_swept_cuboid(&high, &half, &Vector::new(20.0, 0.0, 0.0)).is_none());
-        assert!(part.intersects_swept_cuboid(&high, &half, &Vector::new(20.0, 0.0, -2.0)).is_some());
+        assert!(part
+            .intersects_swept_cuboid(&high, &half, &Vector::new(20.0, 0.0, 0.0))
+            .is_none());
+        assert!(part
+            .intersects_swept_cuboid(&high, &half, &Vector::new(20.0, 0.0, -2.0))
+            .is_some());
     }
 
     #[test]
     fn swept_box_agrees_with_dense_sampling_on_random_cases() {
         // Sampling can only find fewer hits than the exact sweep, never more; with a fine
         // step it finds the same on these cases.
-        let part = Part::new(crate::geometry::shapes::bumpy_sphere(Point::origin(), 10.0, 0.1, 24, 12));
+        let part = Part::new(crate::geometry::shapes::bumpy_sphere(
+            Point::origin(),
+            10.0,
+            0.1,
+            24,
+            12,
+        ));
         let mut s = 12345u64;
         let mut rnd = || {
             s ^= s << 13;
@@ -182,13 +238,20 @@ mod tests {
         };
         let mut agree = 0;
         for _ in 0..300 {
-            let rot = crate::na::UnitQuaternion::from_euler_angles(rnd() * 3.0, rnd() * 3.0, rnd() * 3.0);
-            let start = Isometry::from_parts(crate::na::Translation3::new(rnd() * 20.0, rnd() * 20.0, rnd() * 20.0), rot);
+            let rot =
+                crate::na::UnitQuaternion::from_euler_angles(rnd() * 3.0, rnd() * 3.0, rnd() * 3.0);
+            let start = Isometry::from_parts(
+                crate::na::Translation3::new(rnd() * 20.0, rnd() * 20.0, rnd() * 20.0),
+                rot,
+            );
             let half = Vector::new(1.0 + rnd().abs(), 0.5 + rnd().abs(), 2.0 + rnd().abs());
             let d = Vector::new(rnd(), rnd(), rnd()) * 25.0;
             let exact = part.intersects_swept_cuboid(&start, &half, &d).is_some();
             let sampled = (0..=2000).any(|k| {
-                let pose = Isometry::from_parts((start.translation.vector + d * (k as f64 / 2000.0)).into(), rot);
+                let pose = Isometry::from_parts(
+                    (start.translation.vector + d * (k as f64 / 2000.0)).into(),
+                    rot,
+                );
                 part.intersects_cuboid(&pose, &half).is_some()
             });
             assert!(exact || !sampled, "sampling found a hit the sweep missed");
@@ -199,10 +262,22 @@ mod tests {
 
     #[test]
     fn triangle_distance_is_exact_on_simple_cases() {
-        let a = [Point::new(0.0, 0.0, 0.0), Point::new(1.0, 0.0, 0.0), Point::new(0.0, 1.0, 0.0)];
-        let b = [Point::new(0.0, 0.0, 2.0), Point::new(1.0, 0.0, 2.0), Point::new(0.0, 1.0, 2.0)];
+        let a = [
+            Point::new(0.0, 0.0, 0.0),
+            Point::new(1.0, 0.0, 0.0),
+            Point::new(0.0, 1.0, 0.0),
+        ];
+        let b = [
+            Point::new(0.0, 0.0, 2.0),
+            Point::new(1.0, 0.0, 2.0),
+            Point::new(0.0, 1.0, 2.0),
+        ];
         assert!((triangle_triangle_distance_squared(&a, &b) - 4.0).abs() < 1e-12);
-        let c = [Point::new(0.2, 0.2, -1.0), Point::new(0.2, 0.2, 1.0), Point::new(0.3, 0.25, 1.0)];
+        let c = [
+            Point::new(0.2, 0.2, -1.0),
+            Point::new(0.2, 0.2, 1.0),
+            Point::new(0.3, 0.25, 1.0),
+        ];
         assert_eq!(triangle_triangle_distance_squared(&a, &c), 0.0);
     }
 }

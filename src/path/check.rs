@@ -1,0 +1,136 @@
+//! The swept check of one straight segment: the WHOLE probe assembly (tip, stylus,
+//! extension, body, head, ram) translating with its tip centre from `from` to `to`, against
+//! the part and the machine table. Continuous — each component's exact swept volume is
+//! tested — so a wall of any thickness between the ends is found; where a segment
+//! collides, the first contact parameter is found by bisection on the same exact test.
+
+use super::super::geometry::part::Part;
+use crate::haptics::collision::Obstacle;
+use crate::haptics::HapticScene;
+use crate::machine::{Component, ComponentShape, PosedComponent};
+use crate::math::{Isometry, Point, Vector};
+
+/// How much the tip may touch at the MP end of an approach line, mm: the tip ball ends
+/// exactly touching the surface there.
+pub const APPROACH_END_TOLERANCE: f64 = 1.0e-3;
+
+/// Bisection stops when the bracket on the first contact is this short, mm.
+pub const CONTACT_PRECISION: f64 = 1.0e-4;
+
+/// What a segment is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SegmentKind {
+    /// Travel between path points: nothing may touch anything.
+    Travel,
+    /// From an OP down to its MP's touch position: the tip may touch at the very end.
+    Approach,
+}
+
+/// The first contact along a colliding segment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweptCollision {
+    /// Fraction of the segment at first contact, in [0, 1].
+    pub t: f64,
+    /// Where the tip centre is at first contact, part frame.
+    pub tip_center: Point,
+    pub component: Component,
+    pub obstacle: Obstacle,
+}
+
+/// Checks one segment whose ends are tip-centre positions in the part frame.
+pub fn check_segment(
+    scene: &HapticScene,
+    from: &Point,
+    to: &Point,
+    kind: SegmentKind,
+) -> Option<SweptCollision> {
+    let a = scene.part_pose * from;
+    let b = scene.part_pose * to;
+    let first = first_colliding_component(scene, &a, &b, kind)?;
+    // Bisection on the end of the swept interval: [a, a + s (b − a)] collides for s = hi.
+    let len = (b - a).norm();
+    let (mut lo, mut hi) = (0.0, 1.0);
+    if first_colliding_component(scene, &a, &a, kind).is_some() {
+        hi = 0.0;
+    } else {
+        while (hi - lo) * len > CONTACT_PRECISION {
+            let mid = 0.5 * (lo + hi);
+            if first_colliding_component(scene, &a, &(a + (b - a) * mid), kind).is_some() {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+    }
+    let at = a + (b - a) * hi;
+    let (component, obstacle) = first_colliding_component(scene, &a, &at, kind).unwrap_or(first);
+    Some(SweptCollision {
+        t: hi,
+        tip_center: scene.part_pose_inv * at,
+        component,
+        obstacle,
+    })
+}
+
+/// Whether the segment is clear (no collision anywhere along it).
+pub fn segment_clear(scene: &HapticScene, from: &Point, to: &Point, kind: SegmentKind) -> bool {
+    let a = scene.part_pose * from;
+    let b = scene.part_pose * to;
+    first_colliding_component(scene, &a, &b, kind).is_none()
+}
+
+/// The first component (tip first, then up the chain) whose swept volume from tip centre
+/// `a` to `b` (machine frame) touches the part or the table.
+fn first_colliding_component(
+    scene: &HapticScene,
+    a: &Point,
+    b: &Point,
+    kind: SegmentKind,
+) -> Option<(Component, Obstacle)> {
+    let motion = b - a;
+    let posed = scene.assembly.posed_at(a);
+    for c in posed.components() {
+        let shrink = if c.component == Component::Tip && kind == SegmentKind::Approach {
+            APPROACH_END_TOLERANCE
+        } else {
+            0.0
+        };
+        if swept_lowest_z(c, &motion) + shrink < scene.table_top_z {
+            return Some((c.component, Obstacle::Table));
+        }
+        if swept_hits_part(&scene.part, &scene.part_pose_inv, c, &motion, shrink) {
+            return Some((c.component, Obstacle::Part));
+        }
+    }
+    None
+}
+
+fn swept_lowest_z(c: &PosedComponent, motion: &Vector) -> f64 {
+    c.lowest_z() + motion.z.min(0.0)
+}
+
+fn swept_hits_part(
+    part: &Part,
+    to_part: &Isometry,
+    c: &PosedComponent,
+    motion: &Vector,
+    shrink: f64,
+) -> bool {
+    let pose = to_part * c.pose;
+    let d = to_part * motion;
+    match c.shape {
+        ComponentShape::Ball(ball) => {
+            let center = Point::from(pose.translation.vector);
+            part.intersects_capsule(&center, &(center + d), (ball.radius - shrink).max(0.0))
+                .is_some()
+        }
+        ComponentShape::Capsule(cap) => {
+            let (p, q) = (pose * cap.segment.a, pose * cap.segment.b);
+            part.intersects_swept_capsule(&p, &q, &d, cap.radius)
+                .is_some()
+        }
+        ComponentShape::Cuboid(cub) => part
+            .intersects_swept_cuboid(&pose, &cub.half_extents, &d)
+            .is_some(),
+    }
+}
