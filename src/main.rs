@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Parser, Subcommand};
 
 use hvcmm::geometry::load::load_mesh;
@@ -35,11 +35,21 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Export a saved plan as a DMIS program.
+    /// Export a saved plan as a DMIS program (only a checked, clear path unless forced).
     Export {
         plan: PathBuf,
         #[arg(long)]
         dmis: PathBuf,
+        /// Export even if a segment is unchecked or colliding (the program says so).
+        #[arg(long)]
+        force: bool,
+    },
+    /// Swept-check every segment of a saved plan; exit status 1 if any collides.
+    Check {
+        plan: PathBuf,
+        /// Save the statuses back into the plan file.
+        #[arg(long)]
+        update: bool,
     },
 }
 
@@ -67,18 +77,11 @@ fn run(cli: Cli) -> Result<()> {
             print_report(&report, &out);
             Ok(())
         }
-        Some(Command::Export { plan, dmis }) => {
-            let p = hvcmm::project::load_plan(&plan)?;
-            let text = hvcmm::dmis::write_program(&p);
-            hvcmm::project::write_atomic(&dmis, text.as_bytes())
-                .with_context(|| format!("{}: cannot write", dmis.display()))?;
-            println!(
-                "wrote {} ({} measuring points)",
-                dmis.display(),
-                p.points.len()
-            );
+        Some(Command::Export { plan, dmis, force }) => {
+            println!("{}", hvcmm::dmis::export_file(&plan, &dmis, force)?);
             Ok(())
         }
+        Some(Command::Check { plan, update }) => hvcmm::path::report::check_command(&plan, update),
     }
 }
 

@@ -1,10 +1,65 @@
 //! DMIS 5.1 program writer: one single-point feature per measuring point, each measured from
-//! its offset point, coordinates in the part's own frame with four decimals. The statement
-//! forms follow NIST's IMTS_M_clean.dmi (SNSDEF/PROBE,INDEX,POL, SNSET, MODE, GOTO,
-//! FEAT, MEAS, PTMEAS, ENDMES, ENDFIL).
+//! its offset point, with a GOTO to every path point in order (offset points and the
+//! auxiliary, taught and bypass points of the legs between them); coordinates in the
+//! part's own frame with four decimals. The statement forms follow NIST's
+//! IMTS_M_clean.dmi (SNSDEF/PROBE,INDEX,POL, SNSET, MODE, GOTO, FEAT, MEAS, PTMEAS,
+//! ENDMES, ENDFIL).
+//!
+//! A plan with a segment that is unchecked or colliding is exported only when forced
+//! ([`export_program`]); the program then says so in `$$` comments.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
 
 use crate::math::{Point, Vector};
 use crate::plan::{label, Plan};
+
+/// Why a plan was not exported.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "the path is not known to be clear ({}); run `hvcmm check`, repair it, or export with --force",
+    .problems.join("; ")
+)]
+pub struct NotClear {
+    /// One entry per segment: "segment 2 colliding: ...", "approach 1 unchecked".
+    pub problems: Vec<String>,
+}
+
+/// The DMIS program for `plan` if every segment is clear, or with `force` regardless.
+pub fn export_program(plan: &Plan, force: bool) -> Result<String, NotClear> {
+    let problems = problem_list(plan);
+    if !problems.is_empty() && !force {
+        return Err(NotClear { problems });
+    }
+    Ok(write_program(plan))
+}
+
+/// `hvcmm export PLAN --dmis OUT [--force]`: loads the plan, writes the program
+/// atomically; returns a one-line summary.
+pub fn export_file(plan_path: &Path, dmis_path: &Path, force: bool) -> Result<String> {
+    let plan = crate::project::load_plan(plan_path)?;
+    let text = export_program(&plan, force).with_context(|| plan_path.display().to_string())?;
+    crate::project::write_atomic(dmis_path, text.as_bytes())
+        .with_context(|| format!("{}: cannot write", dmis_path.display()))?;
+    let forced = if problem_list(&plan).is_empty() {
+        ""
+    } else {
+        " (forced: the path is not known to be clear)"
+    };
+    Ok(format!(
+        "wrote {} ({} measuring points){forced}",
+        dmis_path.display(),
+        plan.points.len()
+    ))
+}
+
+fn problem_list(plan: &Plan) -> Vec<String> {
+    plan.problems()
+        .into_iter()
+        .map(|(s, st)| format!("{} {}", s.label(), st.describe()))
+        .collect()
+}
 
 /// The DMIS program for `plan`, lines ending in `\n`.
 pub fn write_program(plan: &Plan) -> String {
@@ -39,10 +94,15 @@ pub fn write_program(plan: &Plan) -> String {
         plan.approach,
         plan.points.len()
     ));
-    line(
-        "$$ The moves between offset points are straight links, not yet checked for collisions."
-            .into(),
-    );
+    let problems = problem_list(plan);
+    if problems.is_empty() {
+        line("$$ Path checked: every guiding segment and approach line is clear for the probe assembly.".into());
+    } else {
+        line("$$ WARNING: exported with --force: these segments are not known to be clear:".into());
+        for p in &problems {
+            line(format!("$$   {}", comment(p)));
+        }
+    }
     line(format!(
         "S({sensor})=SNSDEF/PROBE,INDEX,POL,{},{},{},{},{}",
         num(probe.head.a),
@@ -72,6 +132,17 @@ pub fn write_program(plan: &Plan) -> String {
             vec3(&mp.normal)
         ));
         line("ENDMES".into());
+        if let Some(leg) = plan.legs.get(i).filter(|l| !l.via.is_empty()) {
+            line(format!(
+                "$$ Segment {} ({f} to {}): {} path point(s)",
+                i + 1,
+                label(i + 2),
+                leg.via.len()
+            ));
+            for v in &leg.via {
+                line(format!("GOTO/{}", point3(&v.at)));
+            }
+        }
     }
     line(String::new());
     line("ENDFIL".into());

@@ -1,4 +1,19 @@
 //! Guiding-path checking and repair (paper §3.2–3.3): continuous swept checks of the whole
-//! probe assembly along each segment.
+//! probe assembly along each segment ([`check`], [`plan_check`]), the operator's tracing
+//! ([`trace`]), the auxiliary point method (plan edits), the teach pendant ([`teach`],
+//! [`simplify`]), the automatic bypass ([`bypass`]), undo/redo ([`history`]) and the path
+//! actions of scripts ([`actions`], [`workspace`]); `hvcmm check` ([`report`]).
 
+pub mod actions;
+pub mod bypass;
 pub mod check;
+pub mod history;
+pub mod plan_check;
+pub mod report;
+pub mod simplify;
+pub mod teach;
+pub mod trace;
+pub mod workspace;
+
+pub use actions::Action;
+pub use workspace::PathWorkspace;

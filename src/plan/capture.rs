@@ -62,8 +62,9 @@ pub fn capture_click(plan: &mut Plan, contact: &Contact) -> ClickOutcome {
 
 /// The plan's magnets in the part frame, as tip-centre positions: each MP's touch position
 /// (MP + r·n, where the tip centre is when the ball touches the MP) and its OP as magnetic
-/// points; each touch–OP approach line and each guiding segment OP_i–OP_{i+1} as magnetic
-/// lines.
+/// points, and every auxiliary, taught or bypass point of the legs; each touch–OP approach
+/// line and each straight piece of the guiding path (OP_i, its leg's points, OP_{i+1}) as
+/// magnetic lines.
 pub fn plan_magnets(plan: &Plan, tip_radius: f64) -> (Vec<Point>, Vec<(Point, Point)>) {
     let touches: Vec<Point> = plan
         .points
@@ -77,8 +78,10 @@ pub fn plan_magnets(plan: &Plan, tip_radius: f64) -> (Vec<Point>, Vec<(Point, Po
         points.push(m.offset_point);
         lines.push((*touch, m.offset_point));
     }
-    for w in plan.points.windows(2) {
-        lines.push((w[0].offset_point, w[1].offset_point));
+    for leg in &plan.legs {
+        points.extend(leg.via.iter().map(|v| v.at));
     }
+    let path = plan.guiding_path();
+    lines.extend(path.windows(2).map(|w| (w[0], w[1])));
     (points, lines)
 }

@@ -1,9 +1,20 @@
 //! The inspection plan: the part and probe it was made for, the approach distance and the
 //! ordered measuring points (MP) with their offset points (OP). The OPs in sequence form
-//! the guiding path; MPs, OPs and the lines between them are the "magnetic" snap targets
-//! of the editor.
+//! the guiding path; the legs between them may pass through auxiliary, taught or bypass
+//! points ([`route`]). MPs, OPs, path points and the lines between them are the "magnetic"
+//! snap targets of the editor.
+//!
+//! Invariant kept by every method: `legs.len() == points.len().saturating_sub(1)`; leg k
+//! runs from OP_k to OP_{k+1}. Files written before legs existed load with straight,
+//! unchecked legs ([`Plan::normalize_legs`]).
 
 pub mod capture;
+pub mod edit;
+pub mod route;
+pub mod scene;
+
+pub use edit::EditError;
+pub use route::{Leg, PathPoint, PathPointKind, SegmentCollision, SegmentRef, SegmentStatus};
 
 use crate::geometry::{pose::PartPose, Units};
 use crate::machine::HeadAngles;
@@ -27,6 +38,9 @@ pub struct MeasuringPoint {
     /// `point + approach · normal`: the tip-centre position at the start of the approach.
     #[serde(with = "tuple3")]
     pub offset_point: Point,
+    /// Status of the approach line OP → MP (the tip-centre line down to the touch).
+    #[serde(default)]
+    pub approach_status: SegmentStatus,
 }
 
 /// The part a plan was made on.
@@ -79,6 +93,9 @@ pub struct Plan {
     /// Measuring points in measuring order.
     #[serde(default)]
     pub points: Vec<MeasuringPoint>,
+    /// The guiding path between successive OPs: leg k runs from OP_k to OP_{k+1}.
+    #[serde(default)]
+    pub legs: Vec<Leg>,
 }
 
 /// Why a measuring point could not be added.
@@ -102,6 +119,7 @@ impl Plan {
             probe,
             approach,
             points: Vec::new(),
+            legs: Vec::new(),
         }
     }
 
@@ -112,6 +130,18 @@ impl Plan {
         point: Point,
         normal: Vector,
     ) -> Result<usize, PlanError> {
+        let mp = self.new_measuring_point(point, normal)?;
+        self.points.push(mp);
+        self.normalize_legs();
+        Ok(self.points.len())
+    }
+
+    /// A measuring point for this plan's approach distance (validated), not yet added.
+    pub fn new_measuring_point(
+        &self,
+        point: Point,
+        normal: Vector,
+    ) -> Result<MeasuringPoint, PlanError> {
         if !(self.approach.is_finite() && self.approach > 0.0) {
             return Err(PlanError::BadApproach(self.approach));
         }
@@ -123,43 +153,105 @@ impl Plan {
             return Err(PlanError::BadNormal(normal.x, normal.y, normal.z));
         }
         let n = normal / len;
-        self.points.push(MeasuringPoint {
+        Ok(MeasuringPoint {
             point,
             normal: n,
             offset_point: point + n * self.approach,
-        });
-        Ok(self.points.len())
+            approach_status: SegmentStatus::Unchecked,
+        })
     }
 
-    /// Removes the measuring point with 1-based sequence number `seq` (the later points
-    /// move up one place); `None` if there is no such point.
-    pub fn remove_measuring_point(&mut self, seq: usize) -> Option<MeasuringPoint> {
-        if seq == 0 || seq > self.points.len() {
-            return None;
+    /// Restores the leg invariant: one leg per pair of successive points (missing legs
+    /// are straight and unchecked; surplus legs are dropped).
+    pub fn normalize_legs(&mut self) {
+        let want = self.points.len().saturating_sub(1);
+        self.legs.resize_with(want, Leg::default);
+    }
+
+    /// Leg k's polyline (0-based k): OP_k, its via points, OP_{k+1}; empty if no such leg.
+    pub fn leg_points(&self, k: usize) -> Vec<Point> {
+        let (Some(a), Some(b)) = (self.points.get(k), self.points.get(k + 1)) else {
+            return Vec::new();
+        };
+        let mut pts = vec![a.offset_point];
+        if let Some(leg) = self.legs.get(k) {
+            pts.extend(leg.via.iter().map(|v| v.at));
         }
-        Some(self.points.remove(seq - 1))
+        pts.push(b.offset_point);
+        pts
     }
 
-    /// The guiding path: the offset points in measuring order.
-    pub fn guiding_path(&self) -> Vec<Point> {
-        self.points.iter().map(|p| p.offset_point).collect()
+    /// The segments in the order the probe runs them: approach 1, segment 1, approach 2, ...
+    pub fn segments(&self) -> Vec<SegmentRef> {
+        let mut out = Vec::with_capacity(2 * self.points.len());
+        for k in 0..self.points.len() {
+            out.push(SegmentRef::Approach(k));
+            if k < self.legs.len() {
+                out.push(SegmentRef::Guiding(k));
+            }
+        }
+        out
     }
 
-    /// Every measuring point and offset point (MP1, OP1, MP2, OP2, ...).
-    pub fn magnetic_points(&self) -> Vec<Point> {
-        self.points
-            .iter()
-            .flat_map(|p| [p.point, p.offset_point])
+    /// A segment's status (`Unchecked` for a segment that does not exist).
+    pub fn status(&self, seg: SegmentRef) -> SegmentStatus {
+        match seg {
+            SegmentRef::Guiding(k) => self.legs.get(k).map(|l| l.status),
+            SegmentRef::Approach(k) => self.points.get(k).map(|m| m.approach_status),
+        }
+        .unwrap_or_default()
+    }
+
+    /// Sets a segment's status (ignored for a segment that does not exist).
+    pub fn set_status(&mut self, seg: SegmentRef, status: SegmentStatus) {
+        match seg {
+            SegmentRef::Guiding(k) => {
+                if let Some(l) = self.legs.get_mut(k) {
+                    l.status = status;
+                }
+            }
+            SegmentRef::Approach(k) => {
+                if let Some(m) = self.points.get_mut(k) {
+                    m.approach_status = status;
+                }
+            }
+        }
+    }
+
+    /// Every segment that is not known to be clear, in path order.
+    pub fn problems(&self) -> Vec<(SegmentRef, SegmentStatus)> {
+        self.segments()
+            .into_iter()
+            .map(|s| (s, self.status(s)))
+            .filter(|(_, st)| !st.is_clear())
             .collect()
     }
 
-    /// Every MP–OP line (in sequence), then every guiding-path segment OP_i–OP_{i+1}.
+    /// The guiding path: every offset point and path point in the order visited.
+    pub fn guiding_path(&self) -> Vec<Point> {
+        let mut out = Vec::new();
+        for (k, mp) in self.points.iter().enumerate() {
+            out.push(mp.offset_point);
+            if let Some(leg) = self.legs.get(k) {
+                out.extend(leg.via.iter().map(|v| v.at));
+            }
+        }
+        out
+    }
+
+    /// Every measuring point and offset point (MP1, OP1, MP2, OP2, ...), then every path
+    /// point of the legs.
+    pub fn magnetic_points(&self) -> Vec<Point> {
+        let mps = self.points.iter().flat_map(|p| [p.point, p.offset_point]);
+        let via = self.legs.iter().flat_map(|l| l.via.iter().map(|v| v.at));
+        mps.chain(via).collect()
+    }
+
+    /// Every MP–OP line (in sequence), then every straight piece of the guiding path.
     pub fn magnetic_lines(&self) -> Vec<(Point, Point)> {
         let approach = self.points.iter().map(|p| (p.point, p.offset_point));
-        let guiding = self
-            .points
-            .windows(2)
-            .map(|w| (w[0].offset_point, w[1].offset_point));
+        let path = self.guiding_path();
+        let guiding = path.windows(2).map(|w| (w[0], w[1])).collect::<Vec<_>>();
         approach.chain(guiding).collect()
     }
 }

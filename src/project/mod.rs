@@ -84,14 +84,18 @@ pub fn parse_plan(text: &str, path: &Path) -> Result<Plan, ProjectError> {
             });
         }
     }
-    options
+    let mut plan = options
         .from_str::<Plan>(text)
         .map_err(|e| ProjectError::Parse {
             path: path.to_path_buf(),
             line: e.span.start.line,
             column: e.span.start.col,
             message: e.code.to_string(),
-        })
+        })?;
+    // Files from before the path model (or edited by hand) get one straight, unchecked
+    // leg per pair of successive points.
+    plan.normalize_legs();
+    Ok(plan)
 }
 
 /// Loads a plan saved by [`save_plan`] (or written by hand).

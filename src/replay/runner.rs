@@ -1,22 +1,21 @@
 //! The headless harness: replays a script through the same `Servo::tick` the live servo
 //! runs, on a simulated 1 kHz clock (no threads, no sleeping), turns clicks into measuring
-//! points and writes `plan.ron`, `program.dmi` and `trace.csv`.
+//! points, carries out the script's path actions and writes `plan.ron`, `program.dmi` and
+//! `trace.csv`.
 
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
+use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::{anyhow, Context, Result};
 
 use super::script::Script;
 use super::trace::Trace;
-use super::trajectory::sample_script;
+use super::trajectory::{ScriptTimeline, TimelineItem};
 use crate::device::DeviceSample;
-use crate::geometry::load::{load_mesh, LoadedMesh};
-use crate::geometry::part::Part;
 use crate::haptics::{HapticScene, Servo, ServoEvent};
-use crate::machine::{AssemblyTemplate, Catalog, MachineFrame};
-use crate::plan::capture::{capture_click, plan_magnets, ClickOutcome};
-use crate::plan::{PartRef, Plan, ProbeRef};
+use crate::path::PathWorkspace;
+use crate::plan::capture::ClickOutcome;
+use crate::plan::scene::{build_scene, SceneSpec};
+use crate::plan::Plan;
 
 /// A loaded part, posed machine and probe, an empty plan and the scene built from them.
 pub struct Session {
@@ -36,74 +35,77 @@ pub struct ReplayReport {
     pub collisions: Vec<String>,
     pub max_force: f64,
     pub warnings: Vec<String>,
+    /// One line per path action result and per segment marked by tracing
+    /// ("t=1.234 s: CheckPath: checked: 5 clear, 1 colliding").
+    pub path: Vec<String>,
 }
 
 /// Loads everything the script names and builds the first scene.
 pub fn prepare(script: &Script, script_path: &Path) -> Result<Session> {
-    let part_path = script.part_path(script_path);
-    let loaded: LoadedMesh = load_mesh(&part_path, script.units)?;
-    let catalog = Catalog::bundled();
-    let spec = match (&script.probe, &script.stylus) {
-        (None, None) if script.extension.is_none() => catalog.default_assembly(),
-        _ => {
-            let d = catalog.default_assembly();
-            let probe = script.probe.clone().unwrap_or(d.probe.name.clone());
-            let stylus = script.stylus.clone().unwrap_or(d.stylus.name.clone());
-            catalog.assembly(&probe, &stylus, script.extension.as_deref())?
-        }
-    };
-    let machine: MachineFrame = catalog.machine(None)?;
-    let pose =
-        script
-            .pose
-            .resting_isometry(&loaded.mesh, machine.table_top_z(), machine.table_center());
-    let assembly = AssemblyTemplate::new(&spec, script.head, &machine);
-    let part_ref = PartRef {
-        path: absolute(&part_path).display().to_string(),
+    let built = build_scene(&SceneSpec {
+        part_path: script.part_path(script_path),
         units: script.units,
         pose: script.pose,
-    };
-    let probe_ref = ProbeRef {
-        probe: spec.probe.name.clone(),
-        stylus: spec.stylus.name.clone(),
-        extension: spec.extension.as_ref().map(|e| e.name.clone()),
+        probe: script.probe.clone(),
+        stylus: script.stylus.clone(),
+        extension: script.extension.clone(),
         head: script.head,
-        tip_diameter: spec.stylus.tip_diameter,
-        stylus_length: spec.stylus.length,
-    };
+    })?;
     let name = script_path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "hvcmm".into());
-    let plan = Plan::new(&name, part_ref, probe_ref, script.offset);
-    let loaded_warnings = loaded.warnings.iter().map(|w| w.to_string()).collect();
-    let part = Arc::new(Part::new(loaded.mesh));
-    let scene = HapticScene::new(part, pose, machine.table_top_z(), assembly);
+    let plan = Plan::new(&name, built.part_ref, built.probe_ref, script.offset);
     Ok(Session {
-        loaded_warnings,
-        scene,
+        loaded_warnings: built.warnings,
+        scene: built.scene,
         plan,
     })
 }
 
-/// Runs a script in memory: the final plan, the trace and the report.
+/// Runs a script in memory: the final plan, the trace and the report. A path action that
+/// cannot be carried out (a segment or MP that does not exist, ...) is an error naming
+/// its step.
 pub fn replay(script: &Script, script_path: &Path) -> Result<(Plan, Trace, ReplayReport)> {
     let Session {
         loaded_warnings,
         mut scene,
         mut plan,
     } = prepare(script, script_path)?;
-    let tip_radius = scene.assembly.tip_radius();
-    let samples = sample_script(script);
     let to_machine = scene.part_pose;
     let to_part = scene.part_pose_inv;
     let mut servo = Servo::new();
     let mut trace = Trace::new();
+    let mut workspace = PathWorkspace::new();
     let mut report = ReplayReport {
         warnings: loaded_warnings,
         ..Default::default()
     };
-    for s in &samples {
+    let mut t = 0.0;
+    for item in ScriptTimeline::new(script) {
+        let s = match item {
+            TimelineItem::Sample(s) => s,
+            TimelineItem::Action { step, action } => {
+                let lines = workspace
+                    .apply(&action, &mut plan, &mut scene)
+                    .map_err(|e| {
+                        anyhow!(
+                            "{}: step {}: Action({}): {e}",
+                            script_path.display(),
+                            step + 1,
+                            action.name()
+                        )
+                    })?;
+                report.path.extend(
+                    lines
+                        .into_iter()
+                        .map(|l| format!("t={t:.3} s: {}: {l}", action.name())),
+                );
+                continue;
+            }
+        };
+        t = s.t;
+        report.ticks += 1;
         let sample = DeviceSample {
             t: s.t,
             position: to_machine * s.position,
@@ -113,18 +115,20 @@ pub fn replay(script: &Script, script_path: &Path) -> Result<(Plan, Trace, Repla
         let out = servo.tick(&scene, &sample);
         trace.push(s.tick, &out, &to_part);
         report.max_force = report.max_force.max(out.force.norm());
+        let (hip, proxy) = (to_part * out.hip, to_part * out.proxy);
+        for line in workspace.tick(&mut plan, &mut scene, &hip, &proxy, &out.contact) {
+            report.path.push(format!("t={:.3} s: {line}", s.t));
+        }
         for e in out.events.iter() {
             match e {
-                ServoEvent::ButtonDown => match capture_click(&mut plan, &out.contact) {
-                    ClickOutcome::Captured(_) => {
-                        report.captured += 1;
-                        let (points, lines) = plan_magnets(&plan, tip_radius);
-                        scene.set_magnets_part_frame(&points, &lines);
+                ServoEvent::ButtonDown => {
+                    match workspace.click(&mut plan, &mut scene, &out.contact) {
+                        ClickOutcome::Captured(_) => report.captured += 1,
+                        ClickOutcome::Refused(why) => report
+                            .refusals
+                            .push(format!("t={:.3} s: click refused: {why}", s.t)),
                     }
-                    ClickOutcome::Refused(why) => report
-                        .refusals
-                        .push(format!("t={:.3} s: click refused: {why}", s.t)),
-                },
+                }
                 ServoEvent::InvalidBegin(c) => report.collisions.push(format!(
                     "t={:.3} s: invalid collision: the {} touches the {}",
                     s.t,
@@ -135,7 +139,11 @@ pub fn replay(script: &Script, script_path: &Path) -> Result<(Plan, Trace, Repla
             }
         }
     }
-    report.ticks = samples.len();
+    if workspace.teaching() {
+        report.path.push(format!(
+            "t={t:.3} s: the script ended during a teach recording; nothing was changed"
+        ));
+    }
     Ok((plan, trace, report))
 }
 
@@ -156,8 +164,4 @@ pub fn replay_to_dir(script_path: &Path, out_dir: &Path) -> Result<ReplayReport>
 fn write(path: &Path, bytes: &[u8]) -> Result<()> {
     crate::project::write_atomic(path, bytes)
         .with_context(|| format!("{}: cannot write", path.display()))
-}
-
-fn absolute(p: &Path) -> PathBuf {
-    std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
 }

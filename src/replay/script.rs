@@ -16,6 +16,11 @@
 //! )
 //! ```
 //!
+//! Path actions run between samples, taking no time: `Action(LinkPath)`,
+//! `Action(CheckPath)`, `Action(AutoBypass)`, `Action(InsertAux(segment: 2, at: (x, y, z)))`,
+//! `Action(BeginTeach(segment: 2))`, `Action(EndTeach)`, `Action(DeleteMp(3))`,
+//! `Action(MoveMp(from: 3, to: 1))`, `Action(Undo)`, ... (see [`crate::path::actions`]).
+//!
 //! Optional: `probe`, `stylus`, `extension` (bare strings), `head: (a: .., b: ..)`,
 //! `offset` (approach distance, default 5 mm), `pose: (translation: .., rotation: ..)`.
 //! Every error, semantic ones included, is reported as `file:line:column: message`.
@@ -23,6 +28,7 @@
 use crate::geometry::{pose::PartPose, Units};
 use crate::machine::HeadAngles;
 use crate::math::{tuple3, Point};
+use crate::path::Action;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 use std::fmt;
@@ -86,6 +92,8 @@ pub enum Step {
     Press,
     /// Release the main button.
     Release,
+    /// A path action (takes no time): see [`crate::path::actions`].
+    Action(Action),
 }
 
 impl Step {
@@ -97,6 +105,7 @@ impl Step {
             Step::Click => "Click",
             Step::Press => "Press",
             Step::Release => "Release",
+            Step::Action(_) => "Action",
         }
     }
 }

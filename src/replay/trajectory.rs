@@ -11,6 +11,7 @@
 
 use super::script::{Script, Step};
 use crate::math::{Point, Vector};
+use crate::path::Action;
 
 /// Servo (and sampling) rate, Hz.
 pub const SERVO_RATE_HZ: u32 = 1000;
@@ -53,6 +54,7 @@ pub fn sample_count(script: &Script) -> u64 {
             Step::Hold { ms } => ms,
             Step::Click => 2,
             Step::Press | Step::Release => 1,
+            Step::Action(_) => 0,
         };
         count = count.saturating_add(n);
     }
@@ -97,6 +99,17 @@ enum Active {
         next: usize,
         len: usize,
     },
+    /// A path action, emitted once (no sample).
+    Action { step: usize, action: Action },
+}
+
+/// One item of a script's timeline: a servo sample, or a path action that takes effect
+/// before the next sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TimelineItem {
+    Sample(ScriptSample),
+    /// `step` is the action's 0-based index in the script's steps.
+    Action { step: usize, action: Action },
 }
 
 /// Streams a script's samples without holding them all.
@@ -180,6 +193,10 @@ impl<'a> ScriptSamples<'a> {
                 next: 0,
                 len: 1,
             },
+            Step::Action(action) => Active::Action {
+                step: self.next_step - 1,
+                action,
+            },
         })
     }
 }
@@ -188,9 +205,42 @@ impl Iterator for ScriptSamples<'_> {
     type Item = ScriptSample;
 
     fn next(&mut self) -> Option<ScriptSample> {
+        loop {
+            if let TimelineItem::Sample(s) = self.next_item()? {
+                return Some(s);
+            }
+        }
+    }
+}
+
+/// Streams a script's samples and path actions in order.
+#[derive(Clone, Debug)]
+pub struct ScriptTimeline<'a>(ScriptSamples<'a>);
+
+impl<'a> ScriptTimeline<'a> {
+    pub fn new(script: &'a Script) -> ScriptTimeline<'a> {
+        ScriptTimeline(ScriptSamples::new(script))
+    }
+}
+
+impl Iterator for ScriptTimeline<'_> {
+    type Item = TimelineItem;
+
+    fn next(&mut self) -> Option<TimelineItem> {
+        self.0.next_item()
+    }
+}
+
+impl ScriptSamples<'_> {
+    /// The next sample or action.
+    fn next_item(&mut self) -> Option<TimelineItem> {
         if !self.started {
             self.started = true;
-            return Some(self.emit(self.start, Vector::zeros(), 0));
+            return Some(TimelineItem::Sample(self.emit(
+                self.start,
+                Vector::zeros(),
+                0,
+            )));
         }
         loop {
             let active = match self.active.take() {
@@ -224,11 +274,15 @@ impl Iterator for ScriptSamples<'_> {
                         k,
                         n,
                     });
-                    return Some(self.emit(position, dir * speed, b));
+                    return Some(TimelineItem::Sample(self.emit(position, dir * speed, b)));
                 }
                 Active::Hold { left } if left > 0 => {
                     self.active = Some(Active::Hold { left: left - 1 });
-                    return Some(self.emit(self.position, Vector::zeros(), b));
+                    return Some(TimelineItem::Sample(self.emit(
+                        self.position,
+                        Vector::zeros(),
+                        b,
+                    )));
                 }
                 Active::Buttons { states, next, len } if next < len => {
                     self.active = Some(Active::Buttons {
@@ -236,7 +290,14 @@ impl Iterator for ScriptSamples<'_> {
                         next: next + 1,
                         len,
                     });
-                    return Some(self.emit(self.position, Vector::zeros(), states[next]));
+                    return Some(TimelineItem::Sample(self.emit(
+                        self.position,
+                        Vector::zeros(),
+                        states[next],
+                    )));
+                }
+                Active::Action { step, action } => {
+                    return Some(TimelineItem::Action { step, action });
                 }
                 // The step is done: go on with the next one.
                 _ => {}

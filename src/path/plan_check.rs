@@ -1,0 +1,98 @@
+//! Checking a whole plan with the swept test: every straight piece of every leg as travel,
+//! every OP → touch line (the tip centre at MP + r·n, r the tip radius) as an approach.
+
+use super::check::{check_segment, SegmentKind};
+use crate::haptics::HapticScene;
+use crate::math::Point;
+use crate::plan::{Plan, SegmentCollision, SegmentRef, SegmentStatus};
+
+/// How many segments a check found clear and colliding.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CheckSummary {
+    pub clear: usize,
+    pub colliding: usize,
+}
+
+/// The status of the travel polyline `pts`: clear, or the first contact on the first
+/// colliding piece.
+pub fn check_polyline(scene: &HapticScene, pts: &[Point]) -> SegmentStatus {
+    for (i, w) in pts.windows(2).enumerate() {
+        if let Some(c) = check_segment(scene, &w[0], &w[1], SegmentKind::Travel) {
+            return SegmentStatus::Colliding(SegmentCollision {
+                piece: i + 1,
+                t: c.t,
+                point: c.tip_center,
+                component: c.component,
+                obstacle: c.obstacle,
+            });
+        }
+    }
+    SegmentStatus::Clear
+}
+
+/// Where the tip centre is when the ball touches measuring point `k` (0-based).
+pub fn touch_position(plan: &Plan, k: usize, tip_radius: f64) -> Option<Point> {
+    plan.points.get(k).map(|m| m.point + m.normal * tip_radius)
+}
+
+/// The status one segment has now (computed, not stored).
+pub fn check_one(scene: &HapticScene, plan: &Plan, seg: SegmentRef) -> SegmentStatus {
+    match seg {
+        SegmentRef::Guiding(k) => {
+            let pts = plan.leg_points(k);
+            if pts.is_empty() {
+                return SegmentStatus::Unchecked;
+            }
+            check_polyline(scene, &pts)
+        }
+        SegmentRef::Approach(k) => {
+            let (Some(mp), Some(touch)) = (
+                plan.points.get(k),
+                touch_position(plan, k, scene.assembly.tip_radius()),
+            ) else {
+                return SegmentStatus::Unchecked;
+            };
+            match check_segment(scene, &mp.offset_point, &touch, SegmentKind::Approach) {
+                None => SegmentStatus::Clear,
+                Some(c) => SegmentStatus::Colliding(SegmentCollision {
+                    piece: 1,
+                    t: c.t,
+                    point: c.tip_center,
+                    component: c.component,
+                    obstacle: c.obstacle,
+                }),
+            }
+        }
+    }
+}
+
+/// Checks every segment of the plan and stores the statuses.
+pub fn check_plan(scene: &HapticScene, plan: &mut Plan) -> CheckSummary {
+    check_where(scene, plan, |_| true)
+}
+
+/// Checks only the segments that are unchecked.
+pub fn check_unchecked(scene: &HapticScene, plan: &mut Plan) -> CheckSummary {
+    check_where(scene, plan, |s| s == SegmentStatus::Unchecked)
+}
+
+fn check_where(
+    scene: &HapticScene,
+    plan: &mut Plan,
+    which: impl Fn(SegmentStatus) -> bool,
+) -> CheckSummary {
+    let mut summary = CheckSummary::default();
+    for seg in plan.segments() {
+        if !which(plan.status(seg)) {
+            continue;
+        }
+        let st = check_one(scene, plan, seg);
+        if st.is_colliding() {
+            summary.colliding += 1;
+        } else {
+            summary.clear += 1;
+        }
+        plan.set_status(seg, st);
+    }
+    summary
+}
