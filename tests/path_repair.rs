@@ -145,9 +145,9 @@ fn a_taught_path_over_the_ipp_block_replaces_the_crashing_link() {
         "Action(ConstraintPlane(segment: 1, through: (50.0, 50.0, 120.0)))".into(),
         "Action(BeginTeach(segment: 1))".into(),
         mv(-5.0, 50.0, 70.0, 60.0),
-        mv(30.0, 50.0, 70.0, 60.0),
-        mv(30.0, 50.0, 49.0, 60.0),
-        mv(30.0, 50.0, 70.0, 60.0),
+        mv(10.0, 50.0, 70.0, 60.0),
+        mv(10.0, 50.0, 49.0, 60.0),
+        mv(10.0, 50.0, 70.0, 60.0),
         mv(105.0, 50.0, 70.0, 60.0),
         mv(105.0, 50.0, 40.0, 60.0),
         "Action(EndTeach)".into(),
@@ -158,6 +158,14 @@ fn a_taught_path_over_the_ipp_block_replaces_the_crashing_link() {
     assert!(straight_link_crashes(&world, &out.plan));
     let log = out.report.path.join("\n");
     assert!(log.contains("taught segment 1"), "{log}");
+    // The dip into the top face was in contact: those samples were skipped.
+    let skipped: usize = log
+        .split(" skipped in contact")
+        .next()
+        .and_then(|s| s.rsplit('(').next())
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or(0);
+    assert!(skipped > 20, "{log}");
     assert!(!log.contains("ended before"), "{log}");
     let via = &out.plan.legs[0].via;
     assert!(via.len() >= 4, "{via:?}");

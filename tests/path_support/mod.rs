@@ -103,6 +103,23 @@ impl World {
         }
     }
 
+    /// A world over `mesh` with the part frame = machine frame and the table at z = 0, the
+    /// default probe at A0 B0.
+    pub fn from_mesh(mesh: &hvcmm::geometry::Mesh) -> World {
+        let catalog = Catalog::bundled();
+        let machine = catalog.machine(None).unwrap();
+        World {
+            mesh: TriMesh::new(mesh.vertices.clone(), mesh.triangles.clone()).unwrap(),
+            pose: Isometry::identity(),
+            table_z: 0.0,
+            assembly: AssemblyTemplate::new(
+                &catalog.default_assembly(),
+                HeadAngles::default(),
+                &machine,
+            ),
+        }
+    }
+
     /// The first component that touches anything on the move, by parry, or `None`.
     pub fn hit(&self, m: &Move) -> Option<Component> {
         let (a, b) = (self.pose * m.from, self.pose * m.to);
