@@ -102,7 +102,10 @@ fn a_half_millimetre_wall_between_two_path_points_is_found_by_check_path() {
 
 #[test]
 fn the_constraint_plane_goes_through_the_segment_and_the_point() {
-    let mut sc = scene(box_mesh(Point::new(0.0, 0.0, 0.0), Point::new(10.0, 10.0, 10.0)));
+    let mut sc = scene(box_mesh(
+        Point::new(0.0, 0.0, 0.0),
+        Point::new(10.0, 10.0, 10.0),
+    ));
     let mut plan = empty_plan();
     plan.add_measuring_point(Point::new(0.0, 5.0, 5.0), -Vector::x())
         .unwrap();
@@ -120,10 +123,15 @@ fn the_constraint_plane_goes_through_the_segment_and_the_point() {
     )
     .unwrap();
     let c = sc.constraint.expect("a plane");
-    for p in [plan.points[0].offset_point, plan.points[1].offset_point, through] {
+    for p in [
+        plan.points[0].offset_point,
+        plan.points[1].offset_point,
+        through,
+    ] {
         assert!((p - c.origin).dot(&c.normal).abs() < 1e-9);
     }
-    ws.apply(&Action::ClearConstraint, &mut plan, &mut sc).unwrap();
+    ws.apply(&Action::ClearConstraint, &mut plan, &mut sc)
+        .unwrap();
     assert!(sc.constraint.is_none());
     assert!(ws
         .apply(
@@ -149,7 +157,10 @@ fn a_simplified_teach_that_cuts_a_corner_is_refined_from_the_raw_recording() {
         .unwrap();
     let (a, b) = (plan.points[0].offset_point, plan.points[1].offset_point);
     let mut raw = Vec::new();
-    for (p, q) in [(a, Point::new(23.0, -5.0, 10.0)), (Point::new(23.0, -5.0, 10.0), b)] {
+    for (p, q) in [
+        (a, Point::new(23.0, -5.0, 10.0)),
+        (Point::new(23.0, -5.0, 10.0), b),
+    ] {
         for k in 0..400 {
             raw.push(p + (q - p) * (k as f64 / 400.0));
         }
@@ -209,7 +220,11 @@ fn scripted_edits_undo_and_redo_round_trip() {
     let p0 = with(&[]);
     assert_eq!(p0.points.len(), 4);
     assert!(p0.problems().is_empty(), "{:?}", p0.problems());
-    for edit in ["DeleteMp(3)", "MoveMp(from: 3, to: 1)", "InsertAux(segment: 2, at: (50.0, -20.0, 90.0))"] {
+    for edit in [
+        "DeleteMp(3)",
+        "MoveMp(from: 3, to: 1)",
+        "InsertAux(segment: 2, at: (50.0, -20.0, 90.0))",
+    ] {
         let p1 = with(&[edit]);
         assert_ne!(p1, p0, "{edit}");
         assert_eq!(with(&[edit, "Undo"]), p0, "{edit}");
@@ -231,8 +246,14 @@ fn scripted_edits_undo_and_redo_round_trip() {
     bad.push("Action(DeleteMp(9))".into());
     let text = script_text(&part, "mm", Point::new(-20.0, 50.0, 120.0), &bad);
     let script = Script::parse(&text, Path::new("edit.ron")).unwrap();
-    let err = replay(&script, Path::new("edit.ron")).err().unwrap().to_string();
-    assert!(err.contains("DeleteMp") && err.contains("no measuring point 9"), "{err}");
+    let err = replay(&script, Path::new("edit.ron"))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("DeleteMp") && err.contains("no measuring point 9"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -279,38 +300,101 @@ fn check_and_export_from_the_command_line() {
         1.0,
     );
     let script = dir.path().join("s.ron");
-    std::fs::write(&script, script_text(&part, "mm", Point::new(-20.0, 50.0, 120.0), &steps)).unwrap();
-    let out = hvcmm().arg("replay").arg(&script).arg("--out").arg(dir.path()).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    std::fs::write(
+        &script,
+        script_text(&part, "mm", Point::new(-20.0, 50.0, 120.0), &steps),
+    )
+    .unwrap();
+    let out = hvcmm()
+        .arg("replay")
+        .arg(&script)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let plan = dir.path().join("plan.ron");
     let dmi = dir.path().join("x.dmi");
     // Unchecked: export refuses without --force.
-    let out = hvcmm().arg("export").arg(&plan).arg("--dmis").arg(&dmi).output().unwrap();
+    let out = hvcmm()
+        .arg("export")
+        .arg(&plan)
+        .arg("--dmis")
+        .arg(&dmi)
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--force"));
     assert!(!dmi.exists());
     // Check: the straight link collides → exit 1, every segment printed.
-    let out = hvcmm().arg("check").arg(&plan).arg("--update").output().unwrap();
+    let out = hvcmm()
+        .arg("check")
+        .arg(&plan)
+        .arg("--update")
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     let text = String::from_utf8_lossy(&out.stdout).to_string();
-    assert!(text.contains("segment 1 (OP1 -> OP2, straight): colliding"), "{text}");
+    assert!(
+        text.contains("segment 1 (OP1 -> OP2, straight): colliding"),
+        "{text}"
+    );
     assert!(text.contains("approach 1 (OP1 -> MP1): clear"), "{text}");
     assert!(text.contains("approach 2 (OP2 -> MP2): clear"), "{text}");
     // Forced export says so.
-    let out = hvcmm().args(["export", "--force"]).arg(&plan).arg("--dmis").arg(&dmi).output().unwrap();
+    let out = hvcmm()
+        .args(["export", "--force"])
+        .arg(&plan)
+        .arg("--dmis")
+        .arg(&dmi)
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let program = std::fs::read_to_string(&dmi).unwrap();
-    assert!(program.contains("$$ WARNING: exported with --force"), "{program}");
+    assert!(
+        program.contains("$$ WARNING: exported with --force"),
+        "{program}"
+    );
     assert!(program.contains("$$   segment 1 colliding"), "{program}");
     // A plan whose path was repaired checks clear and exports without --force.
     let mut steps2 = steps.clone();
     steps2.push("Action(AutoBypass)".into());
-    std::fs::write(&script, script_text(&part, "mm", Point::new(-20.0, 50.0, 120.0), &steps2)).unwrap();
-    let out = hvcmm().arg("replay").arg(&script).arg("--out").arg(dir.path()).output().unwrap();
+    std::fs::write(
+        &script,
+        script_text(&part, "mm", Point::new(-20.0, 50.0, 120.0), &steps2),
+    )
+    .unwrap();
+    let out = hvcmm()
+        .arg("replay")
+        .arg(&script)
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let out = hvcmm().arg("check").arg(&plan).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stdout));
-    let out = hvcmm().arg("export").arg(&plan).arg("--dmis").arg(&dmi).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(std::fs::read_to_string(&dmi).unwrap().contains("$$ Path checked"));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let out = hvcmm()
+        .arg("export")
+        .arg(&plan)
+        .arg("--dmis")
+        .arg(&dmi)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(std::fs::read_to_string(&dmi)
+        .unwrap()
+        .contains("$$ Path checked"));
 }

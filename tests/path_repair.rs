@@ -53,7 +53,13 @@ fn touches(points: &[(Point, Vector)]) -> Vec<String> {
     path_support::touches(points, R)
 }
 
-fn assert_bypassed_and_clear(part: &Path, units: Units, units_name: &str, mps: &[(Point, Vector)], start: Point) {
+fn assert_bypassed_and_clear(
+    part: &Path,
+    units: Units,
+    units_name: &str,
+    mps: &[(Point, Vector)],
+    start: Point,
+) {
     let mut steps = touches(mps);
     steps.extend(
         ["LinkPath", "CheckPath", "AutoBypass"]

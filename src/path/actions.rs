@@ -47,14 +47,22 @@ pub enum Action {
         to: Point,
     },
     /// Delete path point `index` (1-based) of a segment; the segment is checked.
-    DeleteAux { segment: usize, index: usize },
+    DeleteAux {
+        segment: usize,
+        index: usize,
+    },
     /// Start recording a taught path for a guiding segment.
-    BeginTeach { segment: usize },
+    BeginTeach {
+        segment: usize,
+    },
     /// Stop teaching (a recording that has not reached the other end is dropped) and
     /// release the constraint plane.
     EndTeach,
     /// Teach settings: end tolerance and simplification threshold, mm.
-    Teach { tolerance: f64, threshold: f64 },
+    Teach {
+        tolerance: f64,
+        threshold: f64,
+    },
     /// The force constraint plane through a guiding segment and a point.
     ConstraintPlane {
         segment: usize,
@@ -65,7 +73,10 @@ pub enum Action {
     /// The next captured MP gets this sequence number (instead of being appended).
     InsertMpAt(usize),
     DeleteMp(usize),
-    MoveMp { from: usize, to: usize },
+    MoveMp {
+        from: usize,
+        to: usize,
+    },
     Undo,
     Redo,
 }

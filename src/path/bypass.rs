@@ -186,7 +186,11 @@ pub fn bypass_leg(
 
 /// Checks what is unchecked, then gives every colliding guiding segment clearance moves
 /// that check clear (its path points are replaced by bypass points).
-pub fn auto_bypass(scene: &HapticScene, plan: &mut Plan, settings: &BypassSettings) -> BypassReport {
+pub fn auto_bypass(
+    scene: &HapticScene,
+    plan: &mut Plan,
+    settings: &BypassSettings,
+) -> BypassReport {
     check_unchecked(scene, plan);
     let mut report = BypassReport::default();
     for k in 0..plan.legs.len() {

@@ -122,7 +122,7 @@ mod tests {
     fn a_loop_is_cut_out() {
         // Along x, then a square loop of side 5 returning to (10, 0, 0), then on along x.
         let mut raw = Vec::new();
-        let mut push_line = |a: Point, b: Point, n: usize, raw: &mut Vec<Point>| {
+        let push_line = |a: Point, b: Point, n: usize, raw: &mut Vec<Point>| {
             for k in 0..n {
                 raw.push(a + (b - a) * (k as f64 / n as f64));
             }
@@ -154,7 +154,9 @@ mod tests {
         assert_eq!(simplify_indices(&[a], 1.0), vec![0]);
         assert_eq!(simplify_indices(&[a, b], 1.0), vec![0, 1]);
         // All within the threshold: only the ends are left.
-        let raw: Vec<Point> = (0..10).map(|i| Point::new(0.02 * i as f64, 0.0, 0.0)).collect();
+        let raw: Vec<Point> = (0..10)
+            .map(|i| Point::new(0.02 * i as f64, 0.0, 0.0))
+            .collect();
         assert_eq!(simplify_indices(&raw, 1.0), vec![0, 9]);
     }
 }

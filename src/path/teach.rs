@@ -70,7 +70,10 @@ impl TeachRecorder {
     /// Arms a recording for 1-based guiding segment `segment`.
     pub fn new(plan: &Plan, segment: usize, settings: &TeachSettings) -> Result<Self, EditError> {
         let leg = plan.leg_index(segment)?;
-        let ends = [plan.points[leg].offset_point, plan.points[leg + 1].offset_point];
+        let ends = [
+            plan.points[leg].offset_point,
+            plan.points[leg + 1].offset_point,
+        ];
         Ok(TeachRecorder {
             leg,
             ends,

@@ -65,14 +65,17 @@ impl PathWorkspace {
             }
             Action::CheckPath => {
                 let s = check_plan(scene, plan);
-                log.push(format!("checked: {} clear, {} colliding", s.clear, s.colliding));
+                log.push(format!(
+                    "checked: {} clear, {} colliding",
+                    s.clear, s.colliding
+                ));
                 log.extend(problem_lines(plan));
             }
             Action::AutoBypass => {
                 let settings = self.bypass;
-                let r = self
-                    .history
-                    .edit(plan, |p| Ok::<_, EditError>(auto_bypass(scene, p, &settings)))?;
+                let r = self.history.edit(plan, |p| {
+                    Ok::<_, EditError>(auto_bypass(scene, p, &settings))
+                })?;
                 log.push(format!(
                     "automatic bypass (clearance {} mm): repaired segments {:?}",
                     settings.clearance, r.repaired
@@ -90,7 +93,9 @@ impl PathWorkspace {
                 self.bypass = BypassSettings { clearance, shape };
             }
             Action::InsertAux { segment, at } => {
-                let i = self.history.edit(plan, |p| p.insert_aux_point(segment, at))?;
+                let i = self
+                    .history
+                    .edit(plan, |p| p.insert_aux_point(segment, at))?;
                 log.push(self.recheck(plan, scene, segment, &format!("inserted point {i}")));
             }
             Action::MoveAux { segment, index, to } => {
@@ -125,7 +130,10 @@ impl PathWorkspace {
                 tolerance,
                 threshold,
             } => {
-                if !(tolerance.is_finite() && tolerance > 0.0 && threshold.is_finite() && threshold > 0.0)
+                if !(tolerance.is_finite()
+                    && tolerance > 0.0
+                    && threshold.is_finite()
+                    && threshold > 0.0)
                 {
                     return Err(ActionError::Invalid(format!(
                         "teach tolerance and threshold must be positive numbers of mm, not {tolerance} and {threshold}"

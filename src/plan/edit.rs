@@ -104,13 +104,16 @@ impl Plan {
         let pts = self.leg_points(k);
         let piece = (0..pts.len() - 1)
             .map(|i| (i, distance_to_segment(&at, &pts[i], &pts[i + 1])))
-            .fold((0, f64::INFINITY), |best, (i, d)| {
-                if d < best.1 {
-                    (i, d)
-                } else {
-                    best
-                }
-            })
+            .fold(
+                (0, f64::INFINITY),
+                |best, (i, d)| {
+                    if d < best.1 {
+                        (i, d)
+                    } else {
+                        best
+                    }
+                },
+            )
             .0;
         let leg = &mut self.legs[k];
         leg.via.insert(
@@ -270,7 +273,8 @@ mod tests {
         let mut plan = plan_with(4);
         assert_eq!(plan.legs.len(), 3);
         mark_all_clear(&mut plan);
-        plan.insert_aux_point(1, Point::new(5.0, 0.0, 20.0)).unwrap();
+        plan.insert_aux_point(1, Point::new(5.0, 0.0, 20.0))
+            .unwrap();
         plan.legs[0].status = SegmentStatus::Clear;
         // Moving MP 4 to the front: legs 1 (1→2) and 2 (2→3) keep their points and status,
         // the new leg 4→1 and the broken 3→4 are fresh.
@@ -299,7 +303,9 @@ mod tests {
             plan.move_measuring_point(5, 1),
             Err(EditError::NoSuchMp { seq: 5, count: 4 })
         ));
-        assert!(plan.insert_measuring_point(6, Point::origin(), Vector::z()).is_err());
+        assert!(plan
+            .insert_measuring_point(6, Point::origin(), Vector::z())
+            .is_err());
     }
 
     #[test]
@@ -321,7 +327,8 @@ mod tests {
             component: crate::machine::Component::Tip,
             obstacle: crate::haptics::collision::Obstacle::Part,
         });
-        plan.move_path_point(1, 2, Point::new(5.0, 0.0, 40.0)).unwrap();
+        plan.move_path_point(1, 2, Point::new(5.0, 0.0, 40.0))
+            .unwrap();
         assert_eq!(plan.legs[0].via[1].at, Point::new(5.0, 0.0, 40.0));
         assert_eq!(plan.legs[0].status, SegmentStatus::Unchecked);
         plan.delete_path_point(1, 1).unwrap();

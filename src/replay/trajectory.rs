@@ -100,7 +100,10 @@ enum Active {
         len: usize,
     },
     /// A path action, emitted once (no sample).
-    Action { step: usize, action: Action },
+    Action {
+        step: usize,
+        action: Action,
+    },
 }
 
 /// One item of a script's timeline: a servo sample, or a path action that takes effect
@@ -109,7 +112,10 @@ enum Active {
 pub enum TimelineItem {
     Sample(ScriptSample),
     /// `step` is the action's 0-based index in the script's steps.
-    Action { step: usize, action: Action },
+    Action {
+        step: usize,
+        action: Action,
+    },
 }
 
 /// Streams a script's samples without holding them all.
