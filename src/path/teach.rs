@@ -204,3 +204,48 @@ pub fn apply_recording(
         status,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vector;
+    use crate::plan::tests::sample_plan;
+
+    #[test]
+    fn recording_waits_for_an_end_and_runs_from_op_k_either_way() {
+        let mut plan = sample_plan(5.0);
+        plan.add_measuring_point(Point::new(0.0, 0.0, 0.0), Vector::z())
+            .unwrap();
+        plan.add_measuring_point(Point::new(10.0, 0.0, 0.0), Vector::z())
+            .unwrap();
+        let (a, b) = (plan.points[0].offset_point, plan.points[1].offset_point);
+        let settings = TeachSettings {
+            tolerance: 0.5,
+            threshold: 1.0,
+        };
+        assert!(TeachRecorder::new(&plan, 2, &settings).is_err());
+        // Started at OP2, walking to OP1 over z = 10.
+        let mut rec = TeachRecorder::new(&plan, 1, &settings).unwrap();
+        let far = Point::new(5.0, 5.0, 20.0);
+        assert_eq!(rec.record(&far, &Contact::None), TeachProgress::Waiting);
+        let walk: Vec<Point> = (0..=100)
+            .map(|i| {
+                let s = i as f64 / 100.0;
+                let p = b + (a - b) * s;
+                p + Vector::z() * (5.0 * (std::f64::consts::PI * s).sin())
+            })
+            .collect();
+        let mut last = TeachProgress::Waiting;
+        for p in &walk {
+            last = rec.record(p, &Contact::None);
+        }
+        assert_eq!(last, TeachProgress::Reached);
+        let raw = rec.finished().unwrap();
+        assert_eq!(raw.first(), Some(&a));
+        assert_eq!(raw.last(), Some(&b));
+        assert!(raw.iter().all(|p| p.z >= a.z - 1e-12));
+        // Samples reported in contact are skipped (not recorded).
+        assert_eq!(rec.skipped(), 0);
+        assert!(raw.len() < walk.len() + 2);
+    }
+}

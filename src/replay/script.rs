@@ -467,6 +467,49 @@ mod tests {
     }
 
     #[test]
+    fn path_actions_parse_as_the_operator_writes_them() {
+        let actions = [
+            ("LinkPath", Action::LinkPath),
+            ("CheckPath", Action::CheckPath),
+            ("AutoBypass", Action::AutoBypass),
+            (
+                "InsertAux(segment: 2, at: (1, 2.5, -3))",
+                Action::InsertAux {
+                    segment: 2,
+                    at: Point::new(1.0, 2.5, -3.0),
+                },
+            ),
+            ("BeginTeach(segment: 2)", Action::BeginTeach { segment: 2 }),
+            ("EndTeach", Action::EndTeach),
+            (
+                "ConstraintPlane(segment: 2, through: (0, 0, 9))",
+                Action::ConstraintPlane {
+                    segment: 2,
+                    through: Point::new(0.0, 0.0, 9.0),
+                },
+            ),
+            ("ClearConstraint", Action::ClearConstraint),
+            ("DeleteMp(3)", Action::DeleteMp(3)),
+            ("MoveMp(from: 3, to: 1)", Action::MoveMp { from: 3, to: 1 }),
+            ("Undo", Action::Undo),
+            ("Redo", Action::Redo),
+        ];
+        for (text, want) in actions {
+            let s = parse(&EXAMPLE.replace("Click,", &format!("Click,\n        Action({text}),")))
+                .unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!(s.steps[3], Step::Action(want), "{text}");
+            assert_eq!(parse(&s.to_text().unwrap()).unwrap(), s, "{text}");
+        }
+        let (line, _, message) =
+            error_at(&EXAMPLE.replace("Click,", "Click,\n        Action(MoveMp(from: 3)),"));
+        assert_eq!(line, 9, "{message}");
+        assert!(
+            message.starts_with("step 4: ") && message.contains("to"),
+            "{message}"
+        );
+    }
+
+    #[test]
     fn missing_file_is_an_io_error_naming_it() {
         let err = Script::load(Path::new("/no/such/script.ron")).unwrap_err();
         assert!(matches!(err, ScriptError::Io { .. }));
