@@ -16,6 +16,11 @@
 //! )
 //! ```
 //!
+//! Path actions run between samples, taking no time: `Action(LinkPath)`,
+//! `Action(CheckPath)`, `Action(AutoBypass)`, `Action(InsertAux(segment: 2, at: (x, y, z)))`,
+//! `Action(BeginTeach(segment: 2))`, `Action(EndTeach)`, `Action(DeleteMp(3))`,
+//! `Action(MoveMp(from: 3, to: 1))`, `Action(Undo)`, ... (see [`crate::path::actions`]).
+//!
 //! Optional: `probe`, `stylus`, `extension` (bare strings), `head: (a: .., b: ..)`,
 //! `offset` (approach distance, default 5 mm), `pose: (translation: .., rotation: ..)`.
 //! Every error, semantic ones included, is reported as `file:line:column: message`.
@@ -23,6 +28,7 @@
 use crate::geometry::{pose::PartPose, Units};
 use crate::machine::HeadAngles;
 use crate::math::{tuple3, Point};
+use crate::path::Action;
 use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 use std::fmt;
@@ -86,6 +92,8 @@ pub enum Step {
     Press,
     /// Release the main button.
     Release,
+    /// A path action (takes no time): see [`crate::path::actions`].
+    Action(Action),
 }
 
 impl Step {
@@ -97,6 +105,7 @@ impl Step {
             Step::Click => "Click",
             Step::Press => "Press",
             Step::Release => "Release",
+            Step::Action(_) => "Action",
         }
     }
 }
@@ -455,6 +464,49 @@ mod tests {
         let (line, _, message) = error_at(&text);
         assert_eq!(line, 9);
         assert!(message.starts_with("step 4: "), "{message}");
+    }
+
+    #[test]
+    fn path_actions_parse_as_the_operator_writes_them() {
+        let actions = [
+            ("LinkPath", Action::LinkPath),
+            ("CheckPath", Action::CheckPath),
+            ("AutoBypass", Action::AutoBypass),
+            (
+                "InsertAux(segment: 2, at: (1, 2.5, -3))",
+                Action::InsertAux {
+                    segment: 2,
+                    at: Point::new(1.0, 2.5, -3.0),
+                },
+            ),
+            ("BeginTeach(segment: 2)", Action::BeginTeach { segment: 2 }),
+            ("EndTeach", Action::EndTeach),
+            (
+                "ConstraintPlane(segment: 2, through: (0, 0, 9))",
+                Action::ConstraintPlane {
+                    segment: 2,
+                    through: Point::new(0.0, 0.0, 9.0),
+                },
+            ),
+            ("ClearConstraint", Action::ClearConstraint),
+            ("DeleteMp(3)", Action::DeleteMp(3)),
+            ("MoveMp(from: 3, to: 1)", Action::MoveMp { from: 3, to: 1 }),
+            ("Undo", Action::Undo),
+            ("Redo", Action::Redo),
+        ];
+        for (text, want) in actions {
+            let s = parse(&EXAMPLE.replace("Click,", &format!("Click,\n        Action({text}),")))
+                .unwrap_or_else(|e| panic!("{text}: {e}"));
+            assert_eq!(s.steps[3], Step::Action(want), "{text}");
+            assert_eq!(parse(&s.to_text().unwrap()).unwrap(), s, "{text}");
+        }
+        let (line, _, message) =
+            error_at(&EXAMPLE.replace("Click,", "Click,\n        Action(MoveMp(from: 3)),"));
+        assert_eq!(line, 9, "{message}");
+        assert!(
+            message.starts_with("step 4: ") && message.contains("to"),
+            "{message}"
+        );
     }
 
     #[test]
