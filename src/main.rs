@@ -110,6 +110,9 @@ fn print_report(r: &ReplayReport, out: &Path) {
     for c in &r.refusals {
         println!("{c}");
     }
+    for line in &r.path {
+        println!("{line}");
+    }
     println!(
         "{} ticks ({:.3} s at 1 kHz), {} measuring points, peak force {:.3} N",
         r.ticks,
