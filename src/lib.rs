@@ -13,4 +13,5 @@ pub mod math;
 pub mod path;
 pub mod plan;
 pub mod project;
+pub mod live;
 pub mod replay;

@@ -1,0 +1,1 @@
+//! The live servo: `Servo::tick` on a 1 kHz thread fed by a real device.
