@@ -41,6 +41,19 @@ enum Command {
         #[arg(long)]
         dmis: PathBuf,
     },
+    /// List the haptic device backends and which are available on this machine.
+    Devices,
+    /// Run the live servo on the bundled sample part and print its timing as JSON.
+    DeviceCheck {
+        /// scripted, mouse, openhaptics or dhd.
+        #[arg(long)]
+        device: String,
+        /// The vendor library to load (openhaptics, dhd).
+        #[arg(long)]
+        lib: Option<PathBuf>,
+        #[arg(long)]
+        seconds: f64,
+    },
 }
 
 fn main() -> ExitCode {
@@ -79,6 +92,12 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
+        Some(Command::Devices) => hvcmm::live::cli::devices(),
+        Some(Command::DeviceCheck {
+            device,
+            lib,
+            seconds,
+        }) => hvcmm::live::cli::device_check(&device, lib.as_deref(), seconds),
     }
 }
 
