@@ -169,6 +169,7 @@ impl LiveServo {
                         events_dropped: 0,
                     };
                 }
+                thread_flags.running.store(true, Ordering::Release);
                 let _ = started_tx.send(Ok(()));
                 run(device, slot, snap_in, ev_in, thread_flags, config, realtime)
             })
@@ -325,7 +326,6 @@ fn run(
         max_force: 0.0,
         last: Snapshot::default(),
     };
-    lp.flags.running.store(true, Ordering::Release);
     let stopped = match catch_unwind(AssertUnwindSafe(|| lp.run(device.as_mut()))) {
         Ok(r) => r,
         Err(p) => StopReason::Panic(panic_message(p.as_ref())),
