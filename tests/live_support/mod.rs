@@ -97,3 +97,4 @@ impl Stub {
 pub fn norm(v: &[f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
+pub mod rust_device;
