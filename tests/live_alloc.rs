@@ -120,6 +120,14 @@ fn the_running_servo_loop_allocates_nothing() {
     let report = servo.stop();
     assert!(report.ticks > 2300, "{} ticks", report.ticks);
     assert!(events > 10, "clicks and contacts were queued: {events}");
-    let (a, b) = (at_300.load(Ordering::SeqCst), at_2300.load(Ordering::SeqCst));
-    assert_eq!(a, b, "the servo thread allocated {} times in 2000 ticks", b.wrapping_sub(a));
+    let (a, b) = (
+        at_300.load(Ordering::SeqCst),
+        at_2300.load(Ordering::SeqCst),
+    );
+    assert_eq!(
+        a,
+        b,
+        "the servo thread allocated {} times in 2000 ticks",
+        b.wrapping_sub(a)
+    );
 }

@@ -29,7 +29,11 @@ fn config(heartbeat: Option<f64>) -> LiveConfig {
 }
 
 /// Above the high step, pressing 4 mm deep after 100 ticks.
-fn press() -> (PressDevice, std::sync::Arc<std::sync::Mutex<live_support::rust_device::Log>>, hvcmm::haptics::HapticScene) {
+fn press() -> (
+    PressDevice,
+    std::sync::Arc<std::sync::Mutex<live_support::rust_device::Log>>,
+    hvcmm::haptics::HapticScene,
+) {
     let s = sample_session().unwrap();
     let top = s.scene.part_pose * Point::new(20.0, 30.0, 38.0);
     let down = s.scene.part_pose * Vector::new(0.0, 0.0, -6.0);
@@ -40,7 +44,10 @@ fn press() -> (PressDevice, std::sync::Arc<std::sync::Mutex<live_support::rust_d
 fn wait_for(mut cond: impl FnMut() -> bool, what: &str) {
     let t0 = Instant::now();
     while !cond() {
-        assert!(t0.elapsed() < Duration::from_secs(5), "timed out waiting for {what}");
+        assert!(
+            t0.elapsed() < Duration::from_secs(5),
+            "timed out waiting for {what}"
+        );
         std::thread::sleep(Duration::from_millis(2));
     }
 }
@@ -57,9 +64,16 @@ fn a_panic_in_the_loop_ends_at_zero_force_with_the_device_stopped() {
     }
     let log = log.lock().unwrap();
     assert!(log.started && log.stopped);
-    assert!(log.forces[350].norm() > 0.5, "it was pressing: {}", log.forces[350]);
+    assert!(
+        log.forces[350].norm() > 0.5,
+        "it was pressing: {}",
+        log.forces[350]
+    );
     let tail = &log.forces[400..];
-    assert!(!tail.is_empty() && tail.iter().all(|f| f.norm() == 0.0), "{tail:?}");
+    assert!(
+        !tail.is_empty() && tail.iter().all(|f| f.norm() == 0.0),
+        "{tail:?}"
+    );
 }
 
 #[test]
@@ -72,7 +86,11 @@ fn a_lost_heartbeat_cuts_the_force_and_says_why() {
         std::thread::sleep(Duration::from_millis(5));
     }
     let pressing = servo.snapshot();
-    assert!(pressing.force.norm() > 0.5, "pressing while the UI beats: {}", pressing.force);
+    assert!(
+        pressing.force.norm() > 0.5,
+        "pressing while the UI beats: {}",
+        pressing.force
+    );
     let mut cut = None;
     wait_for(
         || {
@@ -119,7 +137,8 @@ fn a_click_in_contact_reaches_the_queue_with_its_contact() {
             while let Some(e) = servo.next_event() {
                 seen.push(e);
             }
-            seen.iter().any(|e| e.kind == LiveEventKind::Servo(ServoEvent::ButtonUp))
+            seen.iter()
+                .any(|e| e.kind == LiveEventKind::Servo(ServoEvent::ButtonUp))
         },
         "the button release",
     );
@@ -131,8 +150,15 @@ fn a_click_in_contact_reaches_the_queue_with_its_contact() {
     let Contact::Tip(c) = down.contact else {
         panic!("click without tip contact: {:?}", down.contact);
     };
-    assert!((c.point_part.z - 35.0).abs() < 1e-6, "on the high step's top: {}", c.point_part);
-    assert!(seen.iter().any(|e| matches!(e.kind, LiveEventKind::Servo(ServoEvent::ContactBegin { .. }))));
+    assert!(
+        (c.point_part.z - 35.0).abs() < 1e-6,
+        "on the high step's top: {}",
+        c.point_part
+    );
+    assert!(seen.iter().any(|e| matches!(
+        e.kind,
+        LiveEventKind::Servo(ServoEvent::ContactBegin { .. })
+    )));
     servo.stop();
 }
 
@@ -149,9 +175,18 @@ fn scene_swaps_reach_the_servo_and_old_scenes_are_freed_here() {
     let mut magnet = base.clone();
     magnet.magnetic_points = vec![hold + Vector::new(0.5, 0.0, 0.0)];
     servo.publish_scene(magnet);
-    wait_for(|| servo.snapshot().desired_force.x > 0.0, "the magnet's pull");
+    wait_for(
+        || servo.snapshot().desired_force.x > 0.0,
+        "the magnet's pull",
+    );
     servo.publish_scene(base);
-    wait_for(|| servo.snapshot().desired_force == Vector::zeros(), "the magnet gone");
-    wait_for(|| servo.scenes().collect() == 0, "old scenes released by the servo");
+    wait_for(
+        || servo.snapshot().desired_force == Vector::zeros(),
+        "the magnet gone",
+    );
+    wait_for(
+        || servo.scenes().collect() == 0,
+        "old scenes released by the servo",
+    );
     servo.stop();
 }

@@ -63,7 +63,10 @@ enum Vendor {
 /// A device whose workspace origin sits 2 mm above the high step's top (part frame
 /// (20, 30, 38); tip radius 1 mm, top at z = 35) and whose stub presses 6 mm straight
 /// down in 100 ticks, ending 4 mm deep, then holds: the core asks for 1.4 N there.
-fn pressing_device(vendor: Vendor, stub: &Stub) -> (Box<dyn HapticDevice>, hvcmm::haptics::HapticScene) {
+fn pressing_device(
+    vendor: Vendor,
+    stub: &Stub,
+) -> (Box<dyn HapticDevice>, hvcmm::haptics::HapticScene) {
     let s = sample_session().unwrap();
     let origin = s.scene.part_pose * Point::new(20.0, 30.0, 38.0);
     let down = s.scene.part_pose * Vector::new(0.0, 0.0, -6.0);
@@ -100,16 +103,26 @@ fn check_ramp_cap_and_end(stub: &Stub, report: &ServoReport, max: f64) {
     assert_eq!(report.stopped, StopReason::DurationReached);
     let rec = stub.forces();
     assert!(rec.len() > 500, "{} forces", rec.len());
-    assert_eq!(stub.over_max(), 0, "a force above the device maximum was sent");
+    assert_eq!(
+        stub.over_max(),
+        0,
+        "a force above the device maximum was sent"
+    );
     let mut peak: f64 = 0.0;
     for (tick, t, f) in &rec {
         let n = norm(f);
         assert!(n <= max + 1e-9, "tick {tick}: {n} N");
         // the servo's clock starts after the device opened, so its gain ≤ t / ramp
-        assert!(n <= max * (t / RAMP_S).min(1.0) + 1e-9, "tick {tick} at {t:.4} s: {n} N, not ramped");
+        assert!(
+            n <= max * (t / RAMP_S).min(1.0) + 1e-9,
+            "tick {tick} at {t:.4} s: {n} N, not ramped"
+        );
         peak = peak.max(n);
     }
-    assert!(peak > 0.95 * max, "the press reached the cap after the ramp: {peak}");
+    assert!(
+        peak > 0.95 * max,
+        "the press reached the cap after the ramp: {peak}"
+    );
     assert!((report.max_force_n - peak).abs() < 1e-9);
     assert_eq!(norm(&rec.last().unwrap().2), 0.0, "zero force at the end");
 }
@@ -133,7 +146,11 @@ fn openhaptics_servo_ramps_caps_and_ends_at_zero() {
     let servo = LiveServo::spawn(dev, scene, config(1.0, 0.05)).unwrap();
     let (_, report) = run_to_end(servo);
     check_ramp_cap_and_end(&stub, &report, 1.0);
-    assert_eq!(stub.state() & 0b1111, 0b1000, "scheduler stopped, device disabled");
+    assert_eq!(
+        stub.state() & 0b1111,
+        0b1000,
+        "scheduler stopped, device disabled"
+    );
 }
 
 fn cut_reasons(events: &[LiveEvent]) -> Vec<TripReason> {
@@ -154,15 +171,27 @@ fn dhd_stall_cuts_the_force_and_it_stays_cut_while_pressing() {
     let (dev, scene) = pressing_device(Vendor::Dhd, &stub);
     let servo = LiveServo::spawn(dev, scene, config(1.2, 0.05)).unwrap();
     let (events, _) = run_to_end(servo);
-    assert_eq!(cut_reasons(&events), vec![TripReason::DeviceFault { code: -1 }]);
+    assert_eq!(
+        cut_reasons(&events),
+        vec![TripReason::DeviceFault { code: -1 }]
+    );
     let rec = stub.forces();
-    let before = rec.iter().filter(|r| (600..700).contains(&r.0)).map(|r| norm(&r.2));
-    assert!(before.fold(0.0, f64::max) > 0.95, "pressing at full force before the stall");
+    let before = rec
+        .iter()
+        .filter(|r| (600..700).contains(&r.0))
+        .map(|r| norm(&r.2));
+    assert!(
+        before.fold(0.0, f64::max) > 0.95,
+        "pressing at full force before the stall"
+    );
     // 30 ms stall timeout: by 60 ticks into the stall the force is zero, and stays zero
     // (the HIP still presses 4 mm deep: no re-arm until the force would be small)
     let after: Vec<_> = rec.iter().filter(|r| r.0 >= 760).collect();
     assert!(after.len() > 200);
-    assert!(after.iter().all(|r| norm(&r.2) == 0.0), "force after the stall");
+    assert!(
+        after.iter().all(|r| norm(&r.2) == 0.0),
+        "force after the stall"
+    );
 }
 
 #[test]
@@ -175,12 +204,21 @@ fn openhaptics_stall_cuts_the_force() {
     let (events, _) = run_to_end(servo);
     assert_eq!(cut_reasons(&events), vec![TripReason::DeviceStalled]);
     let rec = stub.forces();
-    let before = rec.iter().filter(|r| (600..700).contains(&r.0)).map(|r| norm(&r.2));
-    assert!(before.fold(0.0, f64::max) > 0.95, "pressing at full force before the stall");
+    let before = rec
+        .iter()
+        .filter(|r| (600..700).contains(&r.0))
+        .map(|r| norm(&r.2));
+    assert!(
+        before.fold(0.0, f64::max) > 0.95,
+        "pressing at full force before the stall"
+    );
     // the scheduler ran no frame during the stall; every frame after it sends zero
     let after: Vec<_> = rec.iter().filter(|r| r.0 >= 800).collect();
     assert!(after.len() > 200);
-    assert!(after.iter().all(|r| norm(&r.2) == 0.0), "force after the stall");
+    assert!(
+        after.iter().all(|r| norm(&r.2) == 0.0),
+        "force after the stall"
+    );
 }
 
 #[test]
@@ -196,7 +234,12 @@ fn watchdog_cuts_the_force_on_an_overrun() {
     assert_eq!(cut_reasons(&events), vec![TripReason::Overrun]);
     assert!(report.timing.overruns >= 1);
     let rec = stub.forces();
-    let at = |tick: i32| rec.iter().find(|r| r.0 == tick).map(|r| norm(&r.2)).unwrap();
+    let at = |tick: i32| {
+        rec.iter()
+            .find(|r| r.0 == tick)
+            .map(|r| norm(&r.2))
+            .unwrap()
+    };
     assert!(at(599) > 0.95, "full force before");
     assert_eq!(at(600), 0.0, "the overrunning tick sends zero");
     assert!(rec.iter().filter(|r| r.0 > 600).all(|r| norm(&r.2) == 0.0));

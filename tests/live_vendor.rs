@@ -39,7 +39,11 @@ fn dhd_positions_in_machine_mm_forces_in_dhd_frame_and_capped() {
         let p = stub.position_at(k);
         // the mapping written out by hand: machine x = dhd y, y = −dhd x, z = dhd z; mm
         let expect = Point::new(p[1] * 1000.0, -p[0] * 1000.0, p[2] * 1000.0) + offset;
-        assert!((s.position - expect).norm() < 1e-9, "tick {k}: {} vs {expect}", s.position);
+        assert!(
+            (s.position - expect).norm() < 1e-9,
+            "tick {k}: {} vs {expect}",
+            s.position
+        );
         // the velocity: (0.02, 0.03, −0.04) m over 0.1 s, mapped
         let v = Vector::new(0.3 * 1000.0, -0.2 * 1000.0, -0.4 * 1000.0);
         assert!((s.velocity - v).norm() < 1e-6, "{}", s.velocity);
@@ -51,7 +55,10 @@ fn dhd_positions_in_machine_mm_forces_in_dhd_frame_and_capped() {
     dev.stop();
     assert_eq!(stub.state() & 0b1011, 0b1000, "closed, forces disabled");
     let rec = stub.forces();
-    assert!(rec.len() >= 41, "every force was recorded, plus zero at stop");
+    assert!(
+        rec.len() >= 41,
+        "every force was recorded, plus zero at stop"
+    );
     for (i, f) in sent.iter().enumerate() {
         let (tick, _, got) = rec[i + 1]; // [0] is the zero force sent at start
         assert_eq!(tick as usize, i);
@@ -62,10 +69,16 @@ fn dhd_positions_in_machine_mm_forces_in_dhd_frame_and_capped() {
             want.iter_mut().for_each(|c| *c *= 1.5 / n);
         }
         for a in 0..3 {
-            assert!((got[a] - want[a]).abs() < 1e-12, "force {i}: {got:?} vs {want:?}");
+            assert!(
+                (got[a] - want[a]).abs() < 1e-12,
+                "force {i}: {got:?} vs {want:?}"
+            );
         }
     }
-    assert!(rec.iter().any(|r| (norm(&r.2) - 1.5).abs() < 1e-9), "the cap was reached");
+    assert!(
+        rec.iter().any(|r| (norm(&r.2) - 1.5).abs() < 1e-9),
+        "the cap was reached"
+    );
     assert_eq!(stub.over_max(), 0);
     assert_eq!(norm(&rec.last().unwrap().2), 0.0, "zero force at the end");
 }
@@ -86,11 +99,19 @@ fn openhaptics_positions_in_machine_mm_forces_in_hd_frame_and_capped() {
     );
     dev.start().unwrap();
     assert_eq!(dev.max_force(), 2.0, "HD_NOMINAL_MAX_FORCE is used");
-    assert_eq!(stub.state() & 0b111, 0b111, "initialised, force output on, scheduler running");
+    assert_eq!(
+        stub.state() & 0b111,
+        0b111,
+        "initialised, force output on, scheduler running"
+    );
     let s = read_fresh(&mut dev);
     // machine x = HD x, machine y = −HD z, machine z = HD y
     let expect = Point::new(12.0, -45.0, -30.0) + offset;
-    assert!((s.position - expect).norm() < 1e-9, "{} vs {expect}", s.position);
+    assert!(
+        (s.position - expect).norm() < 1e-9,
+        "{} vs {expect}",
+        s.position
+    );
     for f in [Vector::new(0.5, -0.25, 1.0), Vector::new(3.0, 0.0, -4.0)] {
         dev.send_force(f).unwrap();
         std::thread::sleep(Duration::from_millis(10));
@@ -105,8 +126,16 @@ fn openhaptics_positions_in_machine_mm_forces_in_hd_frame_and_capped() {
         }
     }
     dev.stop();
-    assert_eq!(stub.state() & 0b1111, 0b1000, "scheduler stopped, device disabled");
-    assert_eq!(norm(&stub.forces().last().unwrap().2), 0.0, "zero force at the end");
+    assert_eq!(
+        stub.state() & 0b1111,
+        0b1000,
+        "scheduler stopped, device disabled"
+    );
+    assert_eq!(
+        norm(&stub.forces().last().unwrap().2),
+        0.0,
+        "zero force at the end"
+    );
     assert_eq!(stub.over_max(), 0);
 }
 
@@ -132,7 +161,10 @@ fn openhaptics_motion_arrives_along_the_mapped_segment() {
         let t = (s.position - a).dot(&ab) / ab.norm_squared();
         let off = (s.position - (a + ab * t)).norm();
         assert!(off < 1e-9, "off the segment by {off}");
-        assert!(t >= last_s && t <= 1.0 + 1e-12, "progress {t} after {last_s}");
+        assert!(
+            t >= last_s && t <= 1.0 + 1e-12,
+            "progress {t} after {last_s}"
+        );
         last_s = t;
         std::thread::sleep(Duration::from_millis(1));
     }
@@ -153,7 +185,9 @@ fn read_fresh(dev: &mut impl HapticDevice) -> hvcmm::device::DeviceSample {
 #[test]
 fn a_missing_library_says_which_file_and_where() {
     // No vendor library is installed on the test machine and the variable is not set.
-    if std::env::var_os("HVCMM_DHD_LIB").is_some() || std::env::var_os("HVCMM_OPENHAPTICS_LIB").is_some() {
+    if std::env::var_os("HVCMM_DHD_LIB").is_some()
+        || std::env::var_os("HVCMM_OPENHAPTICS_LIB").is_some()
+    {
         eprintln!("skipped: a vendor library variable is set");
         return;
     }
@@ -163,8 +197,18 @@ fn a_missing_library_says_which_file_and_where() {
         eprintln!("skipped: a DHD library is installed here");
         return;
     };
-    for needle in ["libdhd.so", "/usr/lib", "/usr/local/lib", "$HVCMM_DHD_LIB", "LD_LIBRARY_PATH", "--lib"] {
-        assert!(message.contains(needle), "`{needle}` missing from: {message}");
+    for needle in [
+        "libdhd.so",
+        "/usr/lib",
+        "/usr/local/lib",
+        "$HVCMM_DHD_LIB",
+        "LD_LIBRARY_PATH",
+        "--lib",
+    ] {
+        assert!(
+            message.contains(needle),
+            "`{needle}` missing from: {message}"
+        );
     }
     let mut hd = HdDevice::new(HdOptions::default());
     let Err(DeviceError::LibraryNotFound { message }) = hd.start() else {
@@ -172,14 +216,20 @@ fn a_missing_library_says_which_file_and_where() {
         return;
     };
     for needle in ["libHD.so", "/opt/OpenHaptics", "$HVCMM_OPENHAPTICS_LIB"] {
-        assert!(message.contains(needle), "`{needle}` missing from: {message}");
+        assert!(
+            message.contains(needle),
+            "`{needle}` missing from: {message}"
+        );
     }
     let mut hd = HdDevice::new(HdOptions {
         library: Some("/nonexistent/libHD.so".into()),
         fallback_max_force: None,
     });
     let e = hd.start().unwrap_err().to_string();
-    assert!(e.contains("/nonexistent/libHD.so") && e.contains("does not exist"), "{e}");
+    assert!(
+        e.contains("/nonexistent/libHD.so") && e.contains("does not exist"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -192,6 +242,9 @@ fn a_library_without_the_api_names_the_missing_function() {
     });
     use hvcmm::device::raw::RawDevice;
     let e = dhd.start().unwrap_err();
-    assert!(matches!(&e, DeviceError::MissingSymbol { symbol, .. } if symbol == "dhdOpen"), "{e}");
+    assert!(
+        matches!(&e, DeviceError::MissingSymbol { symbol, .. } if symbol == "dhdOpen"),
+        "{e}"
+    );
     assert!(e.to_string().contains("libnotdhd.so"), "{e}");
 }

@@ -36,7 +36,8 @@ pub fn list() -> Vec<BackendInfo> {
         },
         BackendInfo {
             name: "mouse",
-            description: "virtual stylus driven by the GUI's cursor and wheel; forces shown, not felt",
+            description:
+                "virtual stylus driven by the GUI's cursor and wheel; forces shown, not felt",
             available: Ok("built in".into()),
         },
         BackendInfo {

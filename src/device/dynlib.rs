@@ -89,7 +89,10 @@ impl LibrarySpec {
             self.env_var,
         );
         if !failures.is_empty() {
-            m.push_str(&format!("; found but could not load: {}", failures.join("; ")));
+            m.push_str(&format!(
+                "; found but could not load: {}",
+                failures.join("; ")
+            ));
         }
         m
     }

@@ -175,7 +175,10 @@ mod tests {
     #[test]
     fn axes_string_and_presets_agree_and_round_trip_forces() {
         let m = WorkspaceMap::with_axes("x,-z,y", 2.0, Vector::new(1.0, 2.0, 3.0)).unwrap();
-        assert_eq!(m.rotation, WorkspaceMap::openhaptics(Vector::zeros()).rotation);
+        assert_eq!(
+            m.rotation,
+            WorkspaceMap::openhaptics(Vector::zeros()).rotation
+        );
         // device y (up) is machine z, device z (towards the operator) is machine −y
         let p = m.position(&Point::new(1.0, 10.0, 5.0));
         assert_eq!(p, Point::new(1.0 + 2.0, 2.0 - 10.0, 3.0 + 20.0));

@@ -109,7 +109,7 @@ impl<D: HapticDevice + ?Sized> HapticDevice for Box<D> {
 
 /// Scales `f` down to at most `max` newtons; a non-finite force becomes zero.
 pub fn cap_force(f: Vector, max: f64) -> Vector {
-    if !f.iter().all(|c| c.is_finite()) || !(max > 0.0) {
+    if max.is_nan() || max <= 0.0 || !f.iter().all(|c| c.is_finite()) {
         return Vector::zeros();
     }
     let n = f.norm();

@@ -239,7 +239,9 @@ mod tests {
         assert!((ctl.wheel(-4.0) - (expect - Vector::z() * 2.0)).norm() < 1e-9);
         // parallel and backwards rays leave the HIP alone
         assert!(ctl.set_ray(Point::origin(), Vector::x()).is_none());
-        assert!(ctl.set_ray(Point::new(0.0, 0.0, 10.0), -Vector::z()).is_none());
+        assert!(ctl
+            .set_ray(Point::new(0.0, 0.0, 10.0), -Vector::z())
+            .is_none());
         ctl.set_buttons(1);
         let s = dev.read().unwrap().unwrap();
         assert!((s.position - (expect - Vector::z() * 2.0)).norm() < 1e-9);
@@ -259,7 +261,11 @@ mod tests {
         ctl.set_ray(Point::new(5.0, 0.0, 200.0), -Vector::z());
         let s = dev.read().unwrap().unwrap();
         // 5 mm in a bit more than 20 ms: between 0 and 250 mm/s, along +x
-        assert!(s.velocity.x > 0.0 && s.velocity.x <= 250.0, "{}", s.velocity);
+        assert!(
+            s.velocity.x > 0.0 && s.velocity.x <= 250.0,
+            "{}",
+            s.velocity
+        );
         assert!(s.velocity.y.abs() < 1e-9 && s.velocity.z.abs() < 1e-9);
         dev.send_force(Vector::new(0.0, 0.0, 10.0)).unwrap();
         let fb = ctl.force();

@@ -149,7 +149,10 @@ impl HdFns {
         };
         Some((
             e.error_code,
-            format!("{text} (code {:#06x}, internal {})", e.error_code, e.internal_error_code),
+            format!(
+                "{text} (code {:#06x}, internal {})",
+                e.error_code, e.internal_error_code
+            ),
         ))
     }
 }
@@ -322,7 +325,9 @@ impl RawDevice for HdDevice {
         // SAFETY: HD API calls with their declared signatures; HD_DEFAULT_DEVICE is NULL.
         let hhd = unsafe { (fns.init_device)(std::ptr::null()) };
         if let Some((_, e)) = fns.error_text() {
-            return Err(vendor(format!("hdInitDevice(HD_DEFAULT_DEVICE) failed: {e}")));
+            return Err(vendor(format!(
+                "hdInitDevice(HD_DEFAULT_DEVICE) failed: {e}"
+            )));
         }
         if hhd == HD_INVALID_HANDLE {
             return Err(vendor("hdInitDevice returned HD_INVALID_HANDLE".into()));
@@ -352,8 +357,9 @@ impl RawDevice for HdDevice {
             cb_stale_frames: AtomicU32::new(0),
         });
         let user = Arc::into_raw(shared.clone()) as *mut c_void;
-        let handle =
-            unsafe { (fns.schedule_asynchronous)(hd_callback, user, HD_DEFAULT_SCHEDULER_PRIORITY) };
+        let handle = unsafe {
+            (fns.schedule_asynchronous)(hd_callback, user, HD_DEFAULT_SCHEDULER_PRIORITY)
+        };
         unsafe { (fns.start_scheduler)() };
         self.lib = Some(lib);
         self.shared = Some(shared);
@@ -365,7 +371,11 @@ impl RawDevice for HdDevice {
         }
         // Wait for the scheduler's first frame so the first read has a position.
         let t0 = Instant::now();
-        while self.shared.as_ref().is_some_and(|s| s.frames.load(Ordering::Acquire) == 0) {
+        while self
+            .shared
+            .as_ref()
+            .is_some_and(|s| s.frames.load(Ordering::Acquire) == 0)
+        {
             if t0.elapsed() > Duration::from_millis(500) {
                 self.stop();
                 return Err(vendor("the HD scheduler ran no frame within 500 ms".into()));

@@ -96,6 +96,9 @@ pub fn run_check(name: &str, lib: Option<&Path>, seconds: f64) -> Result<ServoRe
 /// `hvcmm device-check --device NAME [--lib PATH] --seconds S`: prints the JSON summary.
 pub fn device_check(name: &str, lib: Option<&Path>, seconds: f64) -> Result<()> {
     let report = run_check(name, lib, seconds)?;
-    println!("{}", serde_json::to_string(&CheckSummary::from_report(&report))?);
+    println!(
+        "{}",
+        serde_json::to_string(&CheckSummary::from_report(&report))?
+    );
     Ok(())
 }

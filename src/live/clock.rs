@@ -23,6 +23,7 @@ pub fn wait_until(deadline: Instant, spin: Duration) -> Instant {
 /// Sleeps until an absolute instant (`clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME)` on
 /// Linux, where `Instant` is CLOCK_MONOTONIC; a relative sleep elsewhere).
 #[cfg(target_os = "linux")]
+#[allow(clippy::unnecessary_cast)] // time_t and c_long are not i64 on every Linux target
 fn sleep_until(when: Instant) {
     let now = Instant::now();
     if when <= now {

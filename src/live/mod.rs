@@ -9,8 +9,8 @@
 //! [`safety`] gate: ramp from zero, cut on a stall, an overrun or a lost UI, zero force on
 //! exit, on panic and on Ctrl-C ([`signal`]).
 
-pub mod clock;
 pub mod cli;
+pub mod clock;
 pub mod link;
 pub mod safety;
 pub mod sample_scene;

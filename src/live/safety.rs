@@ -198,7 +198,9 @@ mod tests {
     #[test]
     fn ramps_linearly_then_arms() {
         let mut g = ForceGate::new(SafetyConfig::default(), 10.0);
-        let gains: Vec<f64> = (0..=12).map(|i| g.update(10.0 + i as f64 * 0.1, &OK, 1.0).0).collect();
+        let gains: Vec<f64> = (0..=12)
+            .map(|i| g.update(10.0 + i as f64 * 0.1, &OK, 1.0).0)
+            .collect();
         for (i, gain) in gains.iter().enumerate() {
             let expect = (i as f64 * 0.1).min(1.0);
             assert!((gain - expect).abs() < 1e-9, "{i}: {gain}");
@@ -222,7 +224,10 @@ mod tests {
         assert_eq!(gain, 0.0);
         assert_eq!(ev, Some(GateEvent::Tripped(TripReason::DeviceStalled)));
         // a second cause while tripped keeps the first reason and reports nothing
-        let over = Health { overrun: true, ..OK };
+        let over = Health {
+            overrun: true,
+            ..OK
+        };
         assert_eq!(g.update(0.002, &over, 2.0), (0.0, None));
         // clear, but the force is large: stays off however long
         for i in 0..1000 {

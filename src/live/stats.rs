@@ -134,7 +134,11 @@ mod tests {
         for q in [0.5, 0.9, 0.99] {
             let rank = (q * v.len() as f64).ceil() as usize - 1;
             let exact = v[rank];
-            assert!((h.quantile(q) - exact).abs() <= 0.5, "q{q}: {} vs {exact}", h.quantile(q));
+            assert!(
+                (h.quantile(q) - exact).abs() <= 0.5,
+                "q{q}: {} vs {exact}",
+                h.quantile(q)
+            );
         }
         assert_eq!(h.percentiles().max, 50_000.0);
         assert_eq!(h.count(), 1001);

@@ -12,9 +12,7 @@ use rtrb::{Consumer, Producer, RingBuffer};
 use triple_buffer::{triple_buffer, Input, Output};
 
 use super::clock::{make_realtime, wait_until, Realtime};
-use super::link::{
-    Flags, LiveEvent, LiveEventKind, ScenePublisher, Snapshot, EVENT_CAPACITY,
-};
+use super::link::{Flags, LiveEvent, LiveEventKind, ScenePublisher, Snapshot, EVENT_CAPACITY};
 use super::safety::{ForceGate, Health, SafetyConfig};
 use super::signal::{ctrl_c_pressed, install_ctrl_c};
 use super::stats::TimingStats;
@@ -415,7 +413,8 @@ impl Loop {
                 .safety
                 .heartbeat_timeout_s
                 .is_some_and(|to| now - beat_t > to);
-            let stalled = (now - last_good > self.config.safety.stall_timeout_s).then_some(last_fault);
+            let stalled =
+                (now - last_good > self.config.safety.stall_timeout_s).then_some(last_fault);
 
             let (out, desired) = match &sample {
                 Some(s) => {

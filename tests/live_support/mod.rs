@@ -18,7 +18,9 @@ pub struct Stub {
 pub fn build_stub(source: &str, file_name: &str) -> Stub {
     let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join(file_name);
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/stubs").join(source);
+    let src = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/stubs")
+        .join(source);
     let out = Command::new("cc")
         .args(["-shared", "-fPIC", "-O1", "-Wall", "-o"])
         .arg(&path)
