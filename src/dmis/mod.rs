@@ -3,6 +3,8 @@
 //! forms follow NIST's IMTS_M_clean.dmi (SNSDEF/PROBE,INDEX,POL, SNSET, MODE, GOTO,
 //! FEAT, MEAS, PTMEAS, ENDMES, ENDFIL).
 
+pub mod reader;
+
 use crate::math::{Point, Vector};
 use crate::plan::{label, Plan};
 
