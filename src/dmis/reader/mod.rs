@@ -5,6 +5,7 @@
 //! of a modelled kind is an error naming its line.
 
 pub mod encoding;
+pub mod import;
 pub mod lexer;
 mod parse;
 pub mod statement;

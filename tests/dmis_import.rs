@@ -1,0 +1,169 @@
+//! DMIS reading and import against NIST's test parts and the MODUS files.
+
+mod common;
+
+use hvcmm::dmis::reader::import::{import_files, import_program, ImportOptions, MovePlace};
+use hvcmm::dmis::reader::{read_file, read_program, Encoding, Statement};
+use hvcmm::geometry::load::load_mesh;
+use hvcmm::geometry::part::Part;
+use hvcmm::geometry::Units;
+use hvcmm::math::Point;
+
+/// PTMEAS and GOTO points of a program, read independently of the importer (plain
+/// text scan), in millimetres as written.
+fn scan(path: &std::path::Path, word: &str) -> Vec<Point> {
+    let text = std::fs::read_to_string(path).unwrap();
+    text.lines()
+        .map(str::trim)
+        .filter_map(|l| l.strip_prefix(word))
+        .map(|rest| {
+            let v: Vec<f64> = rest
+                .split(',')
+                .filter_map(|s| s.trim().parse().ok())
+                .collect();
+            Point::new(v[0], v[1], v[2])
+        })
+        .collect()
+}
+
+fn check_nist(program: &str, part: &str, want_points: usize, tip: f64, approach: f64) {
+    let (Some(prog), Some(stl)) = (
+        common::testdata(&format!("nist/{program}")),
+        common::testdata(&format!("nist/{part}")),
+    ) else {
+        return;
+    };
+    let options = ImportOptions::new(part, Units::Mm);
+    let imported = import_files(&prog, &stl, &options).unwrap();
+    let plan = &imported.plan;
+    assert_eq!(plan.points.len(), want_points);
+    assert_eq!(plan.probe.tip_diameter, tip);
+    assert_eq!(plan.approach, approach);
+    // Every point as the text has it, in order.
+    let want = scan(&prog, "PTMEAS/CART,");
+    assert_eq!(want.len(), want_points);
+    for (mp, w) in plan.points.iter().zip(&want) {
+        assert!((mp.point - w).norm() < 1e-12);
+        assert!((mp.offset_point - mp.point - mp.normal * approach).norm() < 1e-9);
+    }
+    // Distances against a brute-force nearest-triangle search.
+    let mesh = load_mesh(&stl, Units::Mm).unwrap().mesh;
+    for (p, mp) in imported.points.iter().zip(&plan.points) {
+        let brute = (0..mesh.triangles.len())
+            .map(|i| {
+                let [a, b, c] = mesh.triangle(i);
+                brute_distance(&mp.point, &a, &b, &c)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!((p.surface_distance - brute).abs() < 1e-9, "{} vs {brute}", p.surface_distance);
+        assert!(p.surface_distance < 0.12, "MP{} {}", p.seq, p.surface_distance);
+        assert!(!p.far);
+    }
+    let gotos = scan(&prog, "GOTO/");
+    assert_eq!(imported.moves.len(), gotos.len());
+    for (m, g) in imported.moves.iter().zip(&gotos) {
+        assert!((m.point - g).norm() < 1e-12);
+    }
+    println!("{program}: max distance {:.4} mm", imported.max_surface_distance());
+    print!("{}", imported.report(0.2));
+}
+
+/// Distance from `p` to triangle abc by sampling-free projection (reference).
+fn brute_distance(p: &Point, a: &Point, b: &Point, c: &Point) -> f64 {
+    let n = (b - a).cross(&(c - a));
+    let n2 = n.norm_squared();
+    let mut best = f64::INFINITY;
+    if n2 > 0.0 {
+        let q = p - n * ((p - a).dot(&n) / n2);
+        let inside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|(u, v)| (*v - *u).cross(&(q - *u)).dot(&n) >= 0.0);
+        if inside {
+            best = (p - q).norm();
+        }
+    }
+    for (u, v) in [(a, b), (b, c), (c, a)] {
+        let d = v - u;
+        let t = ((p - u).dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+        best = best.min((p - (u + d * t)).norm());
+    }
+    best
+}
+
+#[test]
+fn nist_simple_program_imports_against_its_part() {
+    check_nist("simple_in.dms", "ipp_simple.stl", 4, 4.0, 10.0);
+}
+
+#[test]
+fn nist_imts_program_imports_against_the_dcx_part() {
+    check_nist("IMTS_M_clean.dmi", "dcx_test_part.stl", 28, 4.0, 4.0);
+    let Some(prog) = common::testdata("nist/IMTS_M_clean.dmi") else {
+        return;
+    };
+    let p = read_file(&prog).unwrap();
+    // The TRANS / DATSET statements that could place the part are reported.
+    let Some(stl) = common::testdata("nist/dcx_test_part.stl") else {
+        return;
+    };
+    let part = Part::new(load_mesh(&stl, Units::Mm).unwrap().mesh);
+    let imp = import_program(&p, &part, "x", &ImportOptions::new("dcx.stl", Units::Mm)).unwrap();
+    assert_eq!(imp.plan.name, "IMTS_M_clean.dmi");
+    let frame_lines: Vec<usize> = imp.frame_statements.iter().map(|f| f.0).collect();
+    assert!(frame_lines.contains(&38), "{frame_lines:?}"); // D(PARTX) = TRANS/...
+    assert!(imp.frame_statements.iter().any(|f| f.1.contains("ROTATE")));
+    // Moves: the first GOTO is before MP1; the GOTO inside the first MEAS after its four
+    // points stands before MP5; the last two are after the last MP.
+    assert_eq!(imp.moves[0].place(28), MovePlace::BeforeMp(1));
+    assert_eq!(imp.moves[1].in_meas.as_deref(), Some("PLN1"));
+    assert_eq!(imp.moves[2].after_mp, 4);
+    assert_eq!(imp.moves[2].place(28), MovePlace::BeforeMp(5));
+    let n = imp.moves.len();
+    assert_eq!(imp.moves[n - 1].place(28), MovePlace::AfterLast);
+    assert_eq!(imp.leg_moves(28).count(), 3);
+    assert!(imp.unmodelled.iter().any(|u| u.1.starts_with("CONST/")));
+}
+
+#[test]
+fn modus_files_parse_and_list_their_unmodelled_statements() {
+    for f in [
+        "modus_CommonMacros_OutputPointsToFile.dmi",
+        "modus_CommonMacros_CreateDatabaseZipFile.dmi",
+    ] {
+        let Some(path) = common::testdata(&format!("dmis/{f}")) else {
+            return;
+        };
+        let p = read_file(&path).unwrap();
+        assert_eq!(p.encoding, Encoding::Utf8Bom);
+        let un = p.unmodelled();
+        assert!(un.iter().any(|u| u.1.starts_with("DMISMD/")), "{un:?}");
+        assert!(un.iter().any(|u| u.1.starts_with("M(")), "{un:?}");
+        assert!(matches!(p.statements.last().map(|s| &s.statement), Some(Statement::EndFil)));
+        assert!(matches!(
+            &p.statements[0].statement,
+            Statement::FilNam { name, .. } if name == "CommonMacros"
+        ));
+        println!("{f}: {} statements, {} unmodelled:", p.statements.len(), un.len());
+        for (line, text) in un {
+            println!("  {line}: {text}");
+        }
+    }
+}
+
+#[test]
+fn inch_programs_are_converted_to_millimetres() {
+    let text = "UNITS/INCH,ANGDEC\nS(P)=SNSDEF/PROBE,FIXED,CART,0,0,1,0,0,-1,0.1\nSNSET/APPRCH,0.2\n\
+                F(A)=FEAT/POINT,CART,1,1,1,0,0,1\nMEAS/POINT,F(A),1\nGOTO/1,1,2\nPTMEAS/CART,1,1,1,0,0,1\nPTMEAS/CART,1,1,1.01,0,0,1\nENDMES\nENDFIL\n";
+    let p = read_program(text.as_bytes()).unwrap();
+    let part = Part::new(hvcmm::geometry::shapes::box_mesh(
+        Point::new(0.0, 0.0, -25.4),
+        Point::new(50.8, 50.8, 25.4),
+    ));
+    let imp = import_program(&p, &part, "inch", &ImportOptions::new("box.stl", Units::Mm)).unwrap();
+    assert!((imp.plan.approach - 5.08).abs() < 1e-12);
+    assert!((imp.plan.probe.tip_diameter - 2.54).abs() < 1e-12);
+    assert!((imp.plan.points[0].point - Point::new(25.4, 25.4, 25.4)).norm() < 1e-12);
+    assert!((imp.moves[0].point - Point::new(25.4, 25.4, 50.8)).norm() < 1e-12);
+    assert!(imp.points[0].surface_distance < 1e-9 && !imp.points[0].far);
+    assert!((imp.points[1].surface_distance - 0.254).abs() < 1e-9 && imp.points[1].far);
+}
