@@ -8,6 +8,7 @@ pub mod device;
 pub mod dmis;
 pub mod geometry;
 pub mod haptics;
+pub mod ipp;
 pub mod machine;
 pub mod math;
 pub mod path;

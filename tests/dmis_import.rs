@@ -167,3 +167,57 @@ fn inch_programs_are_converted_to_millimetres() {
     assert!(imp.points[0].surface_distance < 1e-9 && !imp.points[0].far);
     assert!((imp.points[1].surface_distance - 0.254).abs() < 1e-9 && imp.points[1].far);
 }
+
+#[test]
+fn an_exported_program_imports_back_to_the_same_points() {
+    use hvcmm::machine::HeadAngles;
+    use hvcmm::math::Vector;
+    use hvcmm::plan::{PartRef, Plan, ProbeRef};
+    let part = Part::new(hvcmm::geometry::shapes::box_mesh(
+        Point::new(-40.0, -30.0, 0.0),
+        Point::new(40.0, 30.0, 20.0),
+    ));
+    let probe = ProbeRef {
+        probe: "TP20".into(),
+        stylus: "M2-2x20".into(),
+        extension: None,
+        head: HeadAngles::new(45.0, -90.0).unwrap(),
+        tip_diameter: 2.0,
+        stylus_length: 20.0,
+    };
+    let part_ref = PartRef {
+        path: "box.stl".into(),
+        units: Units::Mm,
+        pose: Default::default(),
+    };
+    let mut plan = Plan::new("Box check", part_ref, probe, 4.5);
+    let pts = [
+        (Point::new(10.123456, 5.0, 20.0), Vector::z()),
+        (Point::new(40.0, -12.5, 7.25), Vector::x()),
+        (Point::new(-3.0, -30.0, 13.0), -Vector::y()),
+    ];
+    for (p, n) in pts {
+        plan.add_measuring_point(p, n).unwrap();
+    }
+    let text = hvcmm::dmis::write_program(&plan);
+    let read = read_program(text.as_bytes()).unwrap();
+    let imp = import_program(&read, &part, "x", &ImportOptions::new("box.stl", Units::Mm)).unwrap();
+    assert_eq!(imp.plan.name, "Box check");
+    assert_eq!(imp.plan.approach, 4.5);
+    assert_eq!(imp.plan.probe.tip_diameter, 2.0);
+    assert_eq!(imp.plan.probe.head, plan.probe.head);
+    assert_eq!(imp.plan.probe.stylus_length, 20.0);
+    assert_eq!(imp.plan.points.len(), 3);
+    for (a, b) in imp.plan.points.iter().zip(&plan.points) {
+        assert!((a.point - b.point).norm() < 1e-4);
+        assert!((a.normal - b.normal).norm() < 1e-4);
+        assert!((a.offset_point - b.offset_point).norm() < 1e-3);
+    }
+    // Every exported move comes back, each on its leg, in order.
+    let gotos = text.lines().filter(|l| l.starts_with("GOTO/")).count();
+    assert_eq!(imp.moves.len(), gotos);
+    assert!(imp.moves.windows(2).all(|w| w[0].after_mp <= w[1].after_mp));
+    for mp in &plan.points {
+        assert!(imp.moves.iter().any(|m| (m.point - mp.offset_point).norm() < 1e-4));
+    }
+}

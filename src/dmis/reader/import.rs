@@ -156,8 +156,7 @@ pub fn import_files(
 }
 
 /// Settings in force while walking the program.
-struct Walk<'a> {
-    options: &'a ImportOptions,
+struct Walk {
     scale: f64,
     units: LengthUnit,
     sensors: HashMap<String, SensorDef>,
@@ -175,7 +174,6 @@ pub fn import_program(
     options: &ImportOptions,
 ) -> Result<ImportedProgram, ImportError> {
     let mut w = Walk {
-        options,
         scale: options.default_units.to_mm(),
         units: options.default_units,
         sensors: HashMap::new(),

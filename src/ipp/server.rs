@@ -1,0 +1,408 @@
+//! A virtual CMM speaking I++ DME over TCP, answering like NIST's `.res` files: `&` on
+//! receipt, `#` data, `%` when done, `! Error(...)` when a command fails. With a part
+//! loaded, PtMeas returns the surface point hit along the approach direction and a GoTo
+//! that would cross the part fails as a collision. Loopback only unless told otherwise.
+
+use super::protocol::{find_call, format_number, Command, IppError, Reply, Response, Tag, Value};
+use crate::geometry::part::Part;
+use crate::math::{Point, Vector};
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader, Write};
+use std::net::{SocketAddr, TcpListener, TcpStream};
+use std::sync::Arc;
+use std::time::Duration;
+
+/// Radius of the sphere cast used as a ray (mm).
+const RAY_RADIUS: f64 = 1e-6;
+
+/// Error codes this server reports.
+pub mod codes {
+    pub const NO_SESSION: u32 = 1;
+    pub const UNKNOWN_COMMAND: u32 = 2;
+    pub const BAD_ARGUMENTS: u32 = 3;
+    pub const NOT_HOMED: u32 = 4;
+    pub const UNKNOWN_PROPERTY: u32 = 5;
+    pub const COLLISION: u32 = 1009;
+    pub const SURFACE_NOT_FOUND: u32 = 1010;
+}
+
+/// The virtual machine's state: a pure command → responses function, no I/O.
+pub struct VirtualCmm {
+    part: Option<Arc<Part>>,
+    in_session: bool,
+    homed: bool,
+    position: Point,
+    home: Point,
+    tool: String,
+    props: BTreeMap<String, f64>,
+    report: Vec<String>,
+}
+
+impl VirtualCmm {
+    /// A machine over `part` (none: PtMeas returns the nominal point). Home is 100 mm
+    /// above the top centre of the part (or at z = 100).
+    pub fn new(part: Option<Arc<Part>>) -> VirtualCmm {
+        let home = part.as_ref().map_or(Point::new(0.0, 0.0, 100.0), |p| {
+            let b = p.aabb();
+            Point::new(b.center().x, b.center().y, b.max.z + 100.0)
+        });
+        let props = [
+            ("Tool.PtMeasPar.Approach", 5.0),
+            ("Tool.PtMeasPar.Search", 5.0),
+            ("Tool.PtMeasPar.Retract", 5.0),
+            ("Tool.PtMeasPar.Speed", 4.0),
+            ("Tool.GoToPar.Speed", 100.0),
+            ("Tool.GoToPar.Accel", 100.0),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect();
+        VirtualCmm {
+            part,
+            in_session: false,
+            homed: false,
+            position: home,
+            home,
+            tool: "RefTool".into(),
+            props,
+            report: vec!["X".into(), "Y".into(), "Z".into()],
+        }
+    }
+
+    /// The current tool position.
+    pub fn position(&self) -> Point {
+        self.position
+    }
+
+    /// The responses to one command, in order.
+    pub fn handle(&mut self, c: &Command) -> Vec<Response> {
+        let mut out = vec![Response {
+            tag: c.tag,
+            reply: Reply::Ack,
+        }];
+        match self.execute(c) {
+            Ok(data) => {
+                out.extend(data.into_iter().map(|d| Response {
+                    tag: c.tag,
+                    reply: Reply::Data(d),
+                }));
+                out.push(Response {
+                    tag: c.tag,
+                    reply: Reply::Done,
+                });
+            }
+            Err((code, text)) => out.push(error_response(c.tag, &c.name, code, &text)),
+        }
+        out
+    }
+
+    fn prop(&self, name: &str) -> f64 {
+        self.props.get(name).copied().unwrap_or(0.0)
+    }
+
+    fn execute(&mut self, c: &Command) -> Result<Vec<Vec<Value>>, (u32, String)> {
+        let name = c.name.as_str();
+        if name != "StartSession" && !self.in_session {
+            return Err((codes::NO_SESSION, "no session: send StartSession first".into()));
+        }
+        let moving = matches!(name, "GoTo" | "PtMeas");
+        if moving && !self.homed {
+            return Err((codes::NOT_HOMED, "the machine is not homed".into()));
+        }
+        let none = Ok(vec![]);
+        match name {
+            "StartSession" => {
+                self.in_session = true;
+                none
+            }
+            "EndSession" => {
+                self.in_session = false;
+                none
+            }
+            "Home" => {
+                self.homed = true;
+                self.position = self.home;
+                none
+            }
+            "IsHomed" => Ok(vec![vec![Value::num_call("IsHomed", self.homed as u8 as f64)]]),
+            "GetMachineClass" => Ok(vec![vec![Value::Call(
+                "GetMachineClass".into(),
+                vec![Value::Str("CartCMM".into())],
+            )]]),
+            "GetDMEVersion" => Ok(vec![vec![Value::Call(
+                "DMEVersion".into(),
+                vec![Value::Str("1.4".into())],
+            )]]),
+            "EnumTools" => Ok(vec![vec![Value::Str(self.tool.clone())]]),
+            "IsUserEnabled" => Ok(vec![vec![Value::num_call("IsUserEnabled", 0.0)]]),
+            "ClearAllErrors" | "EnableUser" | "DisableUser" | "StopAllDaemons"
+            | "OnMoveReportE" | "StopDaemon" => none,
+            "SetTool" | "ChangeTool" | "FindTool" => match c.args.as_slice() {
+                [Value::Str(t)] => {
+                    if name != "FindTool" {
+                        self.tool = t.clone();
+                    }
+                    none
+                }
+                _ => Err((codes::BAD_ARGUMENTS, "expected a tool name".into())),
+            },
+            "SetProp" => {
+                for a in &c.args {
+                    match (a.call_name(), a.numbers().as_deref()) {
+                        (Some(n), Some([v])) if v.is_finite() => {
+                            self.props.insert(n.to_string(), *v);
+                        }
+                        _ => return Err((codes::BAD_ARGUMENTS, format!("cannot set {a}"))),
+                    }
+                }
+                none
+            }
+            "GetProp" => {
+                let mut vals = Vec::new();
+                for a in &c.args {
+                    let n = a.call_name().unwrap_or_default();
+                    if n == "Tool.Name" {
+                        vals.push(Value::Call(n.into(), vec![Value::Str(self.tool.clone())]));
+                        continue;
+                    }
+                    let key = n.strip_suffix(".Max").unwrap_or(n);
+                    match self.props.get(key) {
+                        Some(v) => {
+                            let v = if n.ends_with(".Max") { 1000.0 } else { *v };
+                            vals.push(Value::num_call(n, v));
+                        }
+                        None => {
+                            return Err((codes::UNKNOWN_PROPERTY, format!("unknown property {n}")))
+                        }
+                    }
+                }
+                Ok(vec![vals])
+            }
+            "Get" => {
+                let p = self.position;
+                let vals = c
+                    .args
+                    .iter()
+                    .filter_map(|a| {
+                        let n = a.call_name()?;
+                        let v = match n {
+                            "X" => p.x,
+                            "Y" => p.y,
+                            "Z" => p.z,
+                            _ => 0.0,
+                        };
+                        Some(Value::num_call(n, v))
+                    })
+                    .collect();
+                Ok(vec![vals])
+            }
+            "OnPtMeasReport" => {
+                self.report = c
+                    .args
+                    .iter()
+                    .filter_map(|a| a.call_name().map(str::to_string))
+                    .collect();
+                none
+            }
+            "GoTo" => {
+                let target = self.target(&c.args)?;
+                self.move_to(target)?;
+                none
+            }
+            "PtMeas" => self.pt_meas(&c.args).map(|v| vec![v]),
+            _ => Err((codes::UNKNOWN_COMMAND, format!("unknown command {name}"))),
+        }
+    }
+
+    /// X/Y/Z arguments; a missing axis keeps the current coordinate.
+    fn target(&self, args: &[Value]) -> Result<Point, (u32, String)> {
+        let mut p = self.position;
+        for (i, axis) in ["X", "Y", "Z"].iter().enumerate() {
+            if let Some(v) = find_call(args, axis) {
+                match v.numbers().as_deref() {
+                    Some([x]) if x.is_finite() => p[i] = *x,
+                    _ => return Err((codes::BAD_ARGUMENTS, format!("bad {axis} value {v}"))),
+                }
+            }
+        }
+        Ok(p)
+    }
+
+    /// First surface point on the segment `from → to`, if a part is loaded.
+    fn first_hit(&self, from: &Point, to: &Point) -> Option<Point> {
+        let part = self.part.as_ref()?;
+        part.cast_sphere(from, &(to - from), RAY_RADIUS)
+            .map(|h| h.point)
+    }
+
+    fn move_to(&mut self, target: Point) -> Result<(), (u32, String)> {
+        if let Some(hit) = self.first_hit(&self.position, &target) {
+            return Err((
+                codes::COLLISION,
+                format!(
+                    "collision: the move to ({}) meets the part at ({})",
+                    coords(&target),
+                    coords(&hit)
+                ),
+            ));
+        }
+        self.position = target;
+        Ok(())
+    }
+
+    fn pt_meas(&mut self, args: &[Value]) -> Result<Vec<Value>, (u32, String)> {
+        let nominal = self.target(args)?;
+        let ijk = match find_call(args, "IJK").and_then(Value::numbers).as_deref() {
+            Some([i, j, k]) => Vector::new(*i, *j, *k),
+            _ => return Err((codes::BAD_ARGUMENTS, "PtMeas needs IJK(i, j, k)".into())),
+        };
+        let n = ijk
+            .try_normalize(1e-12)
+            .ok_or((codes::BAD_ARGUMENTS, "IJK has no direction".to_string()))?;
+        let approach = self.prop("Tool.PtMeasPar.Approach");
+        let search = self.prop("Tool.PtMeasPar.Search");
+        let retract = self.prop("Tool.PtMeasPar.Retract");
+        let start = nominal + n * approach;
+        self.move_to(start)?;
+        let measured = match &self.part {
+            None => nominal,
+            Some(_) => self
+                .first_hit(&start, &(nominal - n * search))
+                .ok_or_else(|| {
+                    (
+                        codes::SURFACE_NOT_FOUND,
+                        format!(
+                            "surface not found within {} mm of ({}) along -IJK",
+                            format_number(search),
+                            coords(&nominal)
+                        ),
+                    )
+                })?,
+        };
+        self.position = measured + n * retract;
+        Ok(self
+            .report
+            .iter()
+            .map(|name| match name.as_str() {
+                "X" => Value::num_call("X", measured.x),
+                "Y" => Value::num_call("Y", measured.y),
+                "Z" => Value::num_call("Z", measured.z),
+                "IJK" => Value::Call(
+                    "IJK".into(),
+                    vec![Value::Num(n.x), Value::Num(n.y), Value::Num(n.z)],
+                ),
+                other => Value::num_call(other, 0.0),
+            })
+            .collect())
+    }
+}
+
+fn coords(p: &Point) -> String {
+    format!(
+        "{}, {}, {}",
+        format_number(p.x),
+        format_number(p.y),
+        format_number(p.z)
+    )
+}
+
+fn error_response(tag: Tag, command: &str, code: u32, text: &str) -> Response {
+    let error = IppError {
+        severity: 2,
+        code,
+        command: command.to_string(),
+        text: text.replace('"', "'"),
+    };
+    Response {
+        tag,
+        reply: Reply::Error {
+            raw: error.to_string(),
+            error: Some(error),
+        },
+    }
+}
+
+/// A listening I++ DME server.
+pub struct IppServer {
+    listener: TcpListener,
+    part: Option<Arc<Part>>,
+    /// Longest silence from a client before the session is dropped.
+    pub idle_timeout: Duration,
+}
+
+impl IppServer {
+    /// Binds `addr` (e.g. `127.0.0.1:1294`, port 0 for any free port).
+    pub fn bind(addr: SocketAddr, part: Option<Arc<Part>>) -> std::io::Result<IppServer> {
+        Ok(IppServer {
+            listener: TcpListener::bind(addr)?,
+            part,
+            idle_timeout: Duration::from_secs(600),
+        })
+    }
+
+    /// The address actually bound.
+    pub fn local_addr(&self) -> std::io::Result<SocketAddr> {
+        self.listener.local_addr()
+    }
+
+    /// Serves clients one after another: `max_sessions` of them, or forever when `None`.
+    /// Each connection gets a fresh machine; it ends at EndSession, when the client
+    /// closes, or after `idle_timeout` of silence.
+    pub fn serve(&self, max_sessions: Option<usize>) -> std::io::Result<()> {
+        let mut served = 0;
+        while max_sessions.is_none_or(|m| served < m) {
+            let (stream, _) = self.listener.accept()?;
+            served += 1;
+            let mut cmm = VirtualCmm::new(self.part.clone());
+            if let Err(e) = serve_connection(stream, &mut cmm, self.idle_timeout) {
+                eprintln!("ipp-server: session ended: {e}");
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Answers one client until EndSession, end of stream or an idle timeout.
+pub fn serve_connection(
+    stream: TcpStream,
+    cmm: &mut VirtualCmm,
+    idle_timeout: Duration,
+) -> std::io::Result<()> {
+    stream.set_read_timeout(Some(idle_timeout))?;
+    let mut writer = stream.try_clone()?;
+    let mut reader = BufReader::new(stream);
+    let mut line = String::new();
+    loop {
+        line.clear();
+        if reader.read_line(&mut line)? == 0 {
+            return Ok(());
+        }
+        let text = line.trim_end_matches(['\r', '\n']);
+        if text.trim().is_empty() {
+            continue;
+        }
+        let responses = match Command::parse(text) {
+            Ok(c) => cmm.handle(&c),
+            Err(e) => {
+                let tag = text
+                    .get(..5)
+                    .and_then(Tag::parse)
+                    .unwrap_or(Tag::command(0));
+                vec![error_response(tag, "", codes::BAD_ARGUMENTS, &e)]
+            }
+        };
+        let mut out = String::new();
+        for r in &responses {
+            out.push_str(&r.to_string());
+            out.push_str("\r\n");
+        }
+        writer.write_all(out.as_bytes())?;
+        writer.flush()?;
+        if text.contains("EndSession(") && !cmm.in_session {
+            return Ok(());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,100 @@
+use super::*;
+use crate::geometry::shapes::box_mesh;
+
+fn cmd(tag: u32, text: &str) -> Command {
+    Command::parse(&format!("{tag:05} {text}")).unwrap()
+}
+
+fn block() -> Arc<Part> {
+    Arc::new(Part::new(box_mesh(
+        Point::new(0.0, 0.0, 0.0),
+        Point::new(100.0, 100.0, 50.0),
+    )))
+}
+
+fn session(cmm: &mut VirtualCmm) {
+    for (i, c) in ["StartSession()", "Home()"].iter().enumerate() {
+        let r = cmm.handle(&cmd(i as u32 + 1, c));
+        assert_eq!(r.last().unwrap().reply, Reply::Done, "{c}");
+    }
+}
+
+fn data(r: &[Response]) -> Vec<Value> {
+    r.iter()
+        .find_map(|r| match &r.reply {
+            Reply::Data(v) => Some(v.clone()),
+            _ => None,
+        })
+        .unwrap()
+}
+
+#[test]
+fn pt_meas_returns_the_surface_point_along_the_approach() {
+    let mut cmm = VirtualCmm::new(Some(block()));
+    session(&mut cmm);
+    cmm.handle(&cmd(3, "SetProp(Tool.PtMeasPar.Approach(10), Tool.PtMeasPar.Search(10))"));
+    cmm.handle(&cmd(4, "OnPtMeasReport(X(), Y(), Z(), IJK())"));
+    let r = cmm.handle(&cmd(5, "GoTo(X(30), Y(40), Z(70))"));
+    assert_eq!(r.iter().map(|r| r.reply.clone()).collect::<Vec<_>>(), [Reply::Ack, Reply::Done]);
+    // Nominal 2 mm above the top face: the probe finds the face at z = 50.
+    let r = cmm.handle(&cmd(6, "PtMeas(X(30), Y(40), Z(52), IJK(0, 0, 1))"));
+    assert_eq!(r[0].reply, Reply::Ack);
+    assert_eq!(r.last().unwrap().reply, Reply::Done);
+    let v = data(&r);
+    let got: Vec<f64> = ["X", "Y", "Z"]
+        .iter()
+        .map(|n| find_call(&v, n).unwrap().numbers().unwrap()[0])
+        .collect();
+    assert!((got[0] - 30.0).abs() < 1e-9 && (got[1] - 40.0).abs() < 1e-9);
+    assert!((got[2] - 50.0).abs() < 1e-5, "{got:?}");
+    // Retracted 5 mm (the default) above the hit.
+    assert!((cmm.position() - Point::new(30.0, 40.0, 55.0)).norm() < 1e-5);
+    // Asked 12 mm above the face with a 10 mm search: nothing there.
+    let r = cmm.handle(&cmd(7, "PtMeas(X(30), Y(40), Z(72), IJK(0, 0, 1))"));
+    match &r.last().unwrap().reply {
+        Reply::Error { error: Some(e), .. } => assert_eq!(e.code, codes::SURFACE_NOT_FOUND),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn moves_through_the_part_and_before_homing_fail() {
+    let mut cmm = VirtualCmm::new(Some(block()));
+    let r = cmm.handle(&cmd(1, "Home()"));
+    assert!(matches!(r.last().unwrap().reply, Reply::Error { .. }));
+    cmm.handle(&cmd(2, "StartSession()"));
+    let r = cmm.handle(&cmd(3, "GoTo(X(1), Y(1), Z(1))"));
+    match &r.last().unwrap().reply {
+        Reply::Error { error: Some(e), .. } => assert_eq!(e.code, codes::NOT_HOMED),
+        other => panic!("{other:?}"),
+    }
+    cmm.handle(&cmd(4, "Home()"));
+    let before = cmm.position();
+    let r = cmm.handle(&cmd(5, "GoTo(X(50), Y(50), Z(-10))"));
+    match &r.last().unwrap().reply {
+        Reply::Error { error: Some(e), .. } => assert_eq!(e.code, codes::COLLISION),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(cmm.position(), before);
+    let r = cmm.handle(&cmd(6, "GoTo(X(150), Y(50))"));
+    assert_eq!(r.last().unwrap().reply, Reply::Done);
+    assert_eq!(cmm.position(), Point::new(150.0, 50.0, before.z));
+    let r = cmm.handle(&cmd(7, "Fly()"));
+    assert!(matches!(r.last().unwrap().reply, Reply::Error { .. }));
+}
+
+#[test]
+fn properties_and_queries_answer_like_nist() {
+    let mut cmm = VirtualCmm::new(None);
+    session(&mut cmm);
+    cmm.handle(&cmd(3, "SetProp(Tool.PtMeasPar.Approach(10))"));
+    let r = cmm.handle(&cmd(4, "GetProp(Tool.PtMeasPar.Approach())"));
+    assert_eq!(r[1].to_string(), "00004 # Tool.PtMeasPar.Approach(10)");
+    let r = cmm.handle(&cmd(5, "IsHomed()"));
+    assert_eq!(r[1].to_string(), "00005 # IsHomed(1)");
+    // No part: the nominal point comes back.
+    let r = cmm.handle(&cmd(6, "PtMeas(X(1), Y(2), Z(3), IJK(1, 0, 0))"));
+    assert_eq!(r[1].to_string(), "00006 # X(1), Y(2), Z(3)");
+    let r = cmm.handle(&cmd(7, "GetProp(Tool.Nothing())"));
+    assert!(matches!(r.last().unwrap().reply, Reply::Error { .. }));
+}

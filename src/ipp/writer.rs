@@ -1,0 +1,118 @@
+//! A plan as an I++ DME command sequence, in the form of NIST's `simple.prg`:
+//! StartSession, Home, SetTool/ChangeTool, the PtMeas parameters, OnPtMeasReport, then a
+//! GoTo to each offset point and a PtMeas (with IJK) of each measuring point, EndSession.
+
+use super::files::write_prg;
+use super::protocol::{Command, Tag, Value};
+use crate::math::Point;
+use crate::plan::Plan;
+
+/// What a command of a plan's sequence does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// Session, homing, tool and parameter set-up.
+    Setup,
+    /// A move (GoTo) on the leg before measuring point `seq` (1-based).
+    Move { before_mp: usize },
+    /// The PtMeas of measuring point `seq` (1-based).
+    Measure { seq: usize },
+    /// EndSession.
+    End,
+}
+
+/// A command with its role in the plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanCommand {
+    pub command: Command,
+    pub role: Role,
+}
+
+/// The I++ tool name for a plan's probe: letters, digits and `_` of the probe name.
+pub fn tool_name(plan: &Plan) -> String {
+    let s: String = plan
+        .probe
+        .probe
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '_')
+        .collect();
+    if s.is_empty() {
+        "Probe1".into()
+    } else {
+        s
+    }
+}
+
+/// `X(..), Y(..), Z(..)`.
+pub fn xyz(p: &Point) -> Vec<Value> {
+    vec![
+        Value::num_call("X", p.x),
+        Value::num_call("Y", p.y),
+        Value::num_call("Z", p.z),
+    ]
+}
+
+/// Search distance written for a plan: the approach distance (the probe looks as far
+/// beyond the nominal point as it started before it).
+pub fn search_distance(plan: &Plan) -> f64 {
+    plan.approach
+}
+
+/// The command sequence for `plan`. Tags step by 10 (by 1 when a plan is too long for
+/// that); `Err` when even that does not fit in five digits.
+pub fn plan_commands(plan: &Plan) -> Result<Vec<PlanCommand>, String> {
+    let count = 9 + 2 * plan.points.len();
+    let step = if count * 10 <= 99_999 {
+        10
+    } else if count <= 99_999 {
+        1
+    } else {
+        return Err(format!(
+            "{} measuring points are too many for one I++ session (five-digit tags)",
+            plan.points.len()
+        ));
+    };
+    let mut out = Vec::with_capacity(count);
+    let mut push = |name: &str, args: Vec<Value>, role: Role| {
+        let tag = Tag::command(((out.len() + 1) * step) as u32);
+        out.push(PlanCommand {
+            command: Command::new(tag, name, args),
+            role,
+        });
+    };
+    let tool = tool_name(plan);
+    let prop = |name: &str, v: f64| vec![Value::num_call(&format!("Tool.PtMeasPar.{name}"), v)];
+    push("StartSession", vec![], Role::Setup);
+    push("Home", vec![], Role::Setup);
+    push("SetTool", vec![Value::Str(tool.clone())], Role::Setup);
+    push("ChangeTool", vec![Value::Str(tool)], Role::Setup);
+    push("SetProp", prop("Approach", plan.approach), Role::Setup);
+    push("SetProp", prop("Search", search_distance(plan)), Role::Setup);
+    push("SetProp", prop("Retract", plan.approach), Role::Setup);
+    let report = ["X", "Y", "Z", "IJK", "R"]
+        .iter()
+        .map(|n| Value::Call(n.to_string(), vec![]))
+        .collect();
+    push("OnPtMeasReport", report, Role::Setup);
+    for (i, mp) in plan.points.iter().enumerate() {
+        let seq = i + 1;
+        push("GoTo", xyz(&mp.offset_point), Role::Move { before_mp: seq });
+        let mut args = xyz(&mp.point);
+        let n = mp.normal;
+        args.push(Value::Call(
+            "IJK".into(),
+            vec![Value::Num(n.x), Value::Num(n.y), Value::Num(n.z)],
+        ));
+        push("PtMeas", args, Role::Measure { seq });
+    }
+    push("EndSession", vec![], Role::End);
+    Ok(out)
+}
+
+/// The `.prg` file for `plan`.
+pub fn write_plan_prg(plan: &Plan) -> Result<String, String> {
+    let cmds: Vec<Command> = plan_commands(plan)?
+        .into_iter()
+        .map(|c| c.command)
+        .collect();
+    Ok(write_prg(&cmds))
+}
