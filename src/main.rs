@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 
 use hvcmm::geometry::load::load_mesh;
 use hvcmm::geometry::Units;
+use hvcmm::ipp::cli as ipp_io;
 use hvcmm::replay::runner::{replay_to_dir, ReplayReport};
 
 /// HVCMM — plan CMM inspection paths by touching the part with a haptic stylus.
@@ -38,8 +39,42 @@ enum Command {
     /// Export a saved plan as a DMIS program.
     Export {
         plan: PathBuf,
+        #[arg(long, required_unless_present = "ipp")]
+        dmis: Option<PathBuf>,
+        /// Also (or only) write the plan as an I++ DME command file (.prg).
         #[arg(long)]
-        dmis: PathBuf,
+        ipp: Option<PathBuf>,
+    },
+    /// Import a DMIS program against its part: every PTMEAS becomes a measuring point.
+    Import {
+        program: PathBuf,
+        #[arg(long)]
+        part: PathBuf,
+        /// Unit of the part file's coordinates: mm, cm, m or in.
+        #[arg(long, default_value = "mm")]
+        units: Units,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run a saved plan on an I++ DME server (a CMM or `hvcmm ipp-server`).
+    Run {
+        plan: PathBuf,
+        /// HOST[:PORT] of the I++ DME server (port 1294 when left out).
+        #[arg(long)]
+        ipp: String,
+    },
+    /// A virtual CMM answering I++ DME on TCP (loopback unless --bind says otherwise).
+    IppServer {
+        #[arg(long, default_value_t = hvcmm::ipp::DEFAULT_PORT)]
+        port: u16,
+        /// Address to listen on.
+        #[arg(long, default_value = "127.0.0.1")]
+        bind: std::net::IpAddr,
+        /// The part PtMeas probes (without one, PtMeas returns the nominal point).
+        #[arg(long)]
+        part: Option<PathBuf>,
+        #[arg(long, default_value = "mm")]
+        units: Units,
     },
 }
 
@@ -67,8 +102,12 @@ fn run(cli: Cli) -> Result<()> {
             print_report(&report, &out);
             Ok(())
         }
-        Some(Command::Export { plan, dmis }) => {
+        Some(Command::Export { plan, dmis, ipp }) => {
             let p = hvcmm::project::load_plan(&plan)?;
+            if let Some(ipp) = &ipp {
+                ipp_io::export_prg(&p, ipp)?;
+            }
+            let Some(dmis) = dmis else { return Ok(()) };
             let text = hvcmm::dmis::write_program(&p);
             hvcmm::project::write_atomic(&dmis, text.as_bytes())
                 .with_context(|| format!("{}: cannot write", dmis.display()))?;
@@ -79,6 +118,19 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
+        Some(Command::Import {
+            program,
+            part,
+            units,
+            out,
+        }) => ipp_io::import(&program, &part, units, &out),
+        Some(Command::Run { plan, ipp }) => ipp_io::run(&plan, &ipp),
+        Some(Command::IppServer {
+            port,
+            bind,
+            part,
+            units,
+        }) => ipp_io::serve(bind, port, part.as_deref(), units),
     }
 }
 

@@ -2,6 +2,7 @@
 //! [`files`] NIST's `.prg`/`.res` test-suite files, [`writer`] a plan as a command
 //! sequence, [`client`] runs a plan on a server, [`server`] is a virtual CMM.
 
+pub mod cli;
 pub mod client;
 pub mod files;
 pub mod protocol;

@@ -1,0 +1,79 @@
+//! The command-line verbs around DMIS import and I++ DME (`import`, `export --ipp`, `run`,
+//! `ipp-server`), so the binary only parses arguments and dispatches.
+
+use crate::dmis::reader::import::{import_files, ImportOptions};
+use crate::geometry::load::load_mesh;
+use crate::geometry::part::Part;
+use crate::geometry::Units;
+use crate::plan::Plan;
+use anyhow::{anyhow, Context, Result};
+use std::net::{IpAddr, SocketAddr};
+use std::path::Path;
+use std::sync::Arc;
+
+/// `hvcmm export PLAN --ipp OUT.prg`.
+pub fn export_prg(plan: &Plan, out: &Path) -> Result<()> {
+    let text = super::write_plan_prg(plan).map_err(|e| anyhow!("{}: {e}", out.display()))?;
+    crate::project::write_atomic(out, text.as_bytes())
+        .with_context(|| format!("{}: cannot write", out.display()))?;
+    println!(
+        "wrote {} ({} measuring points, I++ DME)",
+        out.display(),
+        plan.points.len()
+    );
+    Ok(())
+}
+
+/// `hvcmm import PROGRAM --part PART [--units U] --out PLAN.ron`: prints the import
+/// report and saves the plan. The plan names the part by its absolute path.
+pub fn import(program: &Path, part: &Path, units: Units, out: &Path) -> Result<()> {
+    let part_abs = std::fs::canonicalize(part)
+        .with_context(|| format!("{}: cannot open the part", part.display()))?;
+    let options = ImportOptions::new(&part_abs.to_string_lossy(), units);
+    let imported = import_files(program, part, &options)?;
+    print!("{}", imported.report(options.far_threshold));
+    crate::project::save_plan(out, &imported.plan)?;
+    println!(
+        "wrote {} ({} measuring points; the {} moves are reported, not yet plan path points)",
+        out.display(),
+        imported.plan.points.len(),
+        imported.moves.len()
+    );
+    Ok(())
+}
+
+/// `hvcmm run PLAN --ipp HOST[:PORT]`.
+pub fn run(plan_path: &Path, addr: &str) -> Result<()> {
+    let plan = crate::project::load_plan(plan_path)?;
+    match super::run_plan(&plan, addr, &super::ClientOptions::default()) {
+        Ok(report) => {
+            print!("{}", report.summary());
+            Ok(())
+        }
+        Err(e) => {
+            print!("{}", e.report.summary());
+            Err(anyhow!("{}: {e}", super::client::with_default_port(addr)))
+        }
+    }
+}
+
+/// `hvcmm ipp-server [--bind IP] [--port P] [--part PART] [--units U]`: serves forever.
+pub fn serve(bind: IpAddr, port: u16, part: Option<&Path>, units: Units) -> Result<()> {
+    let part = match part {
+        Some(p) => Some(Arc::new(Part::new(load_mesh(p, units)?.mesh))),
+        None => None,
+    };
+    let server = super::IppServer::bind(SocketAddr::new(bind, port), part.clone())
+        .with_context(|| format!("cannot listen on {bind}:{port}"))?;
+    println!(
+        "I++ DME virtual CMM listening on {}{}",
+        server.local_addr()?,
+        if part.is_some() {
+            ""
+        } else {
+            " (no part: PtMeas returns the nominal point)"
+        }
+    );
+    server.serve(None)?;
+    Ok(())
+}
