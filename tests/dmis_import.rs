@@ -55,8 +55,17 @@ fn check_nist(program: &str, part: &str, want_points: usize, tip: f64, approach:
                 brute_distance(&mp.point, &a, &b, &c)
             })
             .fold(f64::INFINITY, f64::min);
-        assert!((p.surface_distance - brute).abs() < 1e-9, "{} vs {brute}", p.surface_distance);
-        assert!(p.surface_distance < 0.12, "MP{} {}", p.seq, p.surface_distance);
+        assert!(
+            (p.surface_distance - brute).abs() < 1e-9,
+            "{} vs {brute}",
+            p.surface_distance
+        );
+        assert!(
+            p.surface_distance < 0.12,
+            "MP{} {}",
+            p.seq,
+            p.surface_distance
+        );
         assert!(!p.far);
     }
     let gotos = scan(&prog, "GOTO/");
@@ -64,7 +73,10 @@ fn check_nist(program: &str, part: &str, want_points: usize, tip: f64, approach:
     for (m, g) in imported.moves.iter().zip(&gotos) {
         assert!((m.point - g).norm() < 1e-12);
     }
-    println!("{program}: max distance {:.4} mm", imported.max_surface_distance());
+    println!(
+        "{program}: max distance {:.4} mm",
+        imported.max_surface_distance()
+    );
     print!("{}", imported.report(0.2));
 }
 
@@ -138,12 +150,19 @@ fn modus_files_parse_and_list_their_unmodelled_statements() {
         let un = p.unmodelled();
         assert!(un.iter().any(|u| u.1.starts_with("DMISMD/")), "{un:?}");
         assert!(un.iter().any(|u| u.1.starts_with("M(")), "{un:?}");
-        assert!(matches!(p.statements.last().map(|s| &s.statement), Some(Statement::EndFil)));
+        assert!(matches!(
+            p.statements.last().map(|s| &s.statement),
+            Some(Statement::EndFil)
+        ));
         assert!(matches!(
             &p.statements[0].statement,
             Statement::FilNam { name, .. } if name == "CommonMacros"
         ));
-        println!("{f}: {} statements, {} unmodelled:", p.statements.len(), un.len());
+        println!(
+            "{f}: {} statements, {} unmodelled:",
+            p.statements.len(),
+            un.len()
+        );
         for (line, text) in un {
             println!("  {line}: {text}");
         }
@@ -218,6 +237,9 @@ fn an_exported_program_imports_back_to_the_same_points() {
     assert_eq!(imp.moves.len(), gotos);
     assert!(imp.moves.windows(2).all(|w| w[0].after_mp <= w[1].after_mp));
     for mp in &plan.points {
-        assert!(imp.moves.iter().any(|m| (m.point - mp.offset_point).norm() < 1e-4));
+        assert!(imp
+            .moves
+            .iter()
+            .any(|m| (m.point - mp.offset_point).norm() < 1e-4));
     }
 }

@@ -4,7 +4,9 @@
 mod common;
 
 use hvcmm::ipp::protocol::find_call;
-use hvcmm::ipp::{parse_prg, parse_res, plan_commands, write_plan_prg, Command, Reply, Response, Role};
+use hvcmm::ipp::{
+    parse_prg, parse_res, plan_commands, write_plan_prg, Command, Reply, Response, Role,
+};
 use hvcmm::machine::HeadAngles;
 use hvcmm::math::{Point, Vector};
 use hvcmm::plan::{PartRef, Plan, ProbeRef};
@@ -36,7 +38,10 @@ fn check_pair(
     let responses = parse_res(&res).unwrap();
     assert_eq!(commands.len(), want_commands);
     // Independent count of the command lines.
-    let lines = prg.lines().filter(|l| l.len() > 6 && l.as_bytes()[5] == b' ').count();
+    let lines = prg
+        .lines()
+        .filter(|l| l.len() > 6 && l.as_bytes()[5] == b' ')
+        .count();
     assert_eq!(lines, want_commands);
     let mut by_tag: HashMap<String, Vec<&Response>> = HashMap::new();
     for r in &responses {
@@ -125,7 +130,10 @@ fn sample_plan() -> Plan {
         7.5,
     );
     for (p, n) in [
-        (Point::new(12.345678, -3.25, 50.0), Vector::new(0.0, 0.0, 1.0)),
+        (
+            Point::new(12.345678, -3.25, 50.0),
+            Vector::new(0.0, 0.0, 1.0),
+        ),
         (Point::new(100.0, 40.0, 20.0), Vector::new(1.0, 1.0, 0.0)),
         (Point::new(-0.0000001, 0.0, 10.0), -Vector::y()),
     ] {
@@ -142,7 +150,13 @@ fn an_exported_prg_parses_back_to_the_plan() {
     let cmds = parse_prg(&text).unwrap();
     let names: Vec<&str> = cmds.iter().map(|c| c.name.as_str()).collect();
     let mut want = vec![
-        "StartSession", "Home", "SetTool", "ChangeTool", "SetProp", "SetProp", "SetProp",
+        "StartSession",
+        "Home",
+        "SetTool",
+        "ChangeTool",
+        "SetProp",
+        "SetProp",
+        "SetProp",
         "OnPtMeasReport",
     ];
     for _ in &plan.points {
@@ -152,7 +166,10 @@ fn an_exported_prg_parses_back_to_the_plan() {
     assert_eq!(names, want);
     // Tags: five digits, strictly increasing.
     assert!(cmds.windows(2).all(|w| w[0].tag.number < w[1].tag.number));
-    assert!(text.lines().filter(|l| l.len() > 5 && l.as_bytes()[5] == b' ').all(|l| l[..5].bytes().all(|b| b.is_ascii_digit())));
+    assert!(text
+        .lines()
+        .filter(|l| l.len() > 5 && l.as_bytes()[5] == b' ')
+        .all(|l| l[..5].bytes().all(|b| b.is_ascii_digit())));
     let props: Vec<String> = cmds[4..7].iter().map(|c| c.args[0].to_string()).collect();
     assert_eq!(
         props,
@@ -173,7 +190,11 @@ fn an_exported_prg_parses_back_to_the_plan() {
     }
     assert!(!text.contains("(-0)"), "{text}");
     // The roles line up with the commands.
-    let roles: Vec<Role> = plan_commands(&plan).unwrap().iter().map(|c| c.role).collect();
+    let roles: Vec<Role> = plan_commands(&plan)
+        .unwrap()
+        .iter()
+        .map(|c| c.role)
+        .collect();
     assert_eq!(roles[9], Role::Measure { seq: 1 });
     assert_eq!(roles[12], Role::Move { before_mp: 3 });
 }

@@ -80,7 +80,11 @@ impl RunReport {
                 m.measured.z, m.deviation()
             );
         }
-        let worst = self.measured.iter().map(|m| m.deviation().abs()).fold(0.0, f64::max);
+        let worst = self
+            .measured
+            .iter()
+            .map(|m| m.deviation().abs())
+            .fold(0.0, f64::max);
         let _ = writeln!(
             s,
             "{} of {} commands done, {} points measured, largest |deviation| {:.4} mm, {} events",
@@ -112,6 +116,8 @@ pub fn with_default_port(addr: &str) -> String {
     };
     if has_port {
         addr.to_string()
+    } else if addr.contains(':') && !addr.starts_with('[') {
+        format!("[{addr}]:{DEFAULT_PORT}")
     } else {
         format!("{addr}:{DEFAULT_PORT}")
     }
@@ -241,7 +247,11 @@ impl Connection {
     }
 
     /// Sends `cmd` and waits for its `%`; returns its replies (data among them).
-    fn execute(&mut self, cmd: &Command, events: &mut Vec<String>) -> Result<Vec<Response>, Failure> {
+    fn execute(
+        &mut self,
+        cmd: &Command,
+        events: &mut Vec<String>,
+    ) -> Result<Vec<Response>, Failure> {
         let dropped = |what: String| Failure {
             message: what,
             send_end: false,

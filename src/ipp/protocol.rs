@@ -349,7 +349,10 @@ pub enum Reply {
     /// `%`: the command is done.
     Done,
     /// `! Error(...)`; `raw` holds the text when it is not in the standard form.
-    Error { error: Option<IppError>, raw: String },
+    Error {
+        error: Option<IppError>,
+        raw: String,
+    },
 }
 
 /// A tagged response line.
@@ -435,7 +438,13 @@ mod tests {
         assert!(c.tag.event && c.tag.number == 1 && c.tag.to_string() == "E0001");
         let c = Command::parse("00040 SetTool(\"RefTool\")").unwrap();
         assert_eq!(c.args, vec![Value::Str("RefTool".into())]);
-        for bad in ["0010 Home()", "00010Home()", "00010 Home(", "00010 (1)", "00010 X(1,)"] {
+        for bad in [
+            "0010 Home()",
+            "00010Home()",
+            "00010 Home(",
+            "00010 (1)",
+            "00010 X(1,)",
+        ] {
             assert!(Command::parse(bad).is_err(), "{bad}");
         }
     }
@@ -462,8 +471,8 @@ mod tests {
 
     #[test]
     fn responses_of_every_kind() {
-        let r = Response::parse("00180 # R(0.00000), X(75.00000), Y(50.00000), Z(40.00000)")
-            .unwrap();
+        let r =
+            Response::parse("00180 # R(0.00000), X(75.00000), Y(50.00000), Z(40.00000)").unwrap();
         match &r.reply {
             Reply::Data(v) => assert_eq!(find_call(v, "x").unwrap().numbers(), Some(vec![75.0])),
             other => panic!("{other:?}"),
@@ -488,5 +497,26 @@ mod tests {
             Response::parse("00011 # \"Probe1\"").unwrap().reply,
             Reply::Data(vec![Value::Str("Probe1".into())])
         );
+    }
+}
+
+#[cfg(test)]
+mod fuzz {
+    use super::*;
+
+    #[test]
+    fn arbitrary_lines_never_panic() {
+        let mut rng = crate::plan::tests::Rng::new(0x1bb);
+        let alphabet: Vec<char> = "0E1 &#%!(),.\"+-eXYZIJK GoTo Ä".chars().collect();
+        for _ in 0..5000 {
+            let len = rng.range(0.0, 40.0) as usize;
+            let s: String = (0..len)
+                .map(|_| alphabet[rng.range(0.0, alphabet.len() as f64) as usize])
+                .collect();
+            let _ = Command::parse(&s);
+            let _ = Response::parse(&s);
+            let _ = Command::parse(&format!("00010 {s}"));
+            let _ = Response::parse(&format!("00010 {s}"));
+        }
     }
 }

@@ -103,7 +103,10 @@ impl VirtualCmm {
     fn execute(&mut self, c: &Command) -> Result<Vec<Vec<Value>>, (u32, String)> {
         let name = c.name.as_str();
         if name != "StartSession" && !self.in_session {
-            return Err((codes::NO_SESSION, "no session: send StartSession first".into()));
+            return Err((
+                codes::NO_SESSION,
+                "no session: send StartSession first".into(),
+            ));
         }
         let moving = matches!(name, "GoTo" | "PtMeas");
         if moving && !self.homed {
@@ -124,7 +127,10 @@ impl VirtualCmm {
                 self.position = self.home;
                 none
             }
-            "IsHomed" => Ok(vec![vec![Value::num_call("IsHomed", self.homed as u8 as f64)]]),
+            "IsHomed" => Ok(vec![vec![Value::num_call(
+                "IsHomed",
+                self.homed as u8 as f64,
+            )]]),
             "GetMachineClass" => Ok(vec![vec![Value::Call(
                 "GetMachineClass".into(),
                 vec![Value::Str("CartCMM".into())],

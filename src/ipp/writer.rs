@@ -86,7 +86,11 @@ pub fn plan_commands(plan: &Plan) -> Result<Vec<PlanCommand>, String> {
     push("SetTool", vec![Value::Str(tool.clone())], Role::Setup);
     push("ChangeTool", vec![Value::Str(tool)], Role::Setup);
     push("SetProp", prop("Approach", plan.approach), Role::Setup);
-    push("SetProp", prop("Search", search_distance(plan)), Role::Setup);
+    push(
+        "SetProp",
+        prop("Search", search_distance(plan)),
+        Role::Setup,
+    );
     push("SetProp", prop("Retract", plan.approach), Role::Setup);
     let report = ["X", "Y", "Z", "IJK", "R"]
         .iter()

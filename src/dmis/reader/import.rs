@@ -311,7 +311,7 @@ pub fn import_program(
             line,
             feature,
             surface_distance,
-            far: !(surface_distance <= options.far_threshold),
+            far: surface_distance.is_nan() || surface_distance > options.far_threshold,
         });
     }
     if points.is_empty() {
@@ -442,7 +442,10 @@ impl ImportedProgram {
             );
         }
         if far > 0 {
-            let _ = writeln!(s, "{far} points are farther than {far_threshold} mm from the part");
+            let _ = writeln!(
+                s,
+                "{far} points are farther than {far_threshold} mm from the part"
+            );
         }
         for (line, text) in &self.frame_statements {
             let _ = writeln!(s, "frame statement, line {line}: {text} (coordinates imported as written, part frame)");

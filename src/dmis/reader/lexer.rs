@@ -121,7 +121,10 @@ pub fn tokenize(s: &str) -> Result<Vec<Token>, String> {
                 j += 1;
             }
             if j == chars.len() {
-                return Err(format!("unterminated quoted string starting '{}'", &s[start..]));
+                return Err(format!(
+                    "unterminated quoted string starting '{}'",
+                    &s[start..]
+                ));
             }
             out.push(Token {
                 tok: Tok::Str(s[end_of(k + 1)..chars[j].0].to_string()),

@@ -12,7 +12,9 @@ pub mod statement;
 
 pub use encoding::Encoding;
 pub use parse::MODELLED;
-pub use statement::{FeatureGeometry, Label, LengthUnit, Located, Param, SensorDef, Side, Statement};
+pub use statement::{
+    FeatureGeometry, Label, LengthUnit, Located, Param, SensorDef, Side, Statement,
+};
 
 use std::path::{Path, PathBuf};
 

@@ -213,9 +213,14 @@ fn build(major: &str, label: Option<Label>, p: Vec<Param>) -> Result<Option<Stat
                 .collect();
             let def = SensorDef { words, values };
             if def.words.first().map(String::as_str) == Some("PROBE") && def.values.is_empty() {
-                return Err("a PROBE definition needs its numbers (the last is the tip diameter)".into());
+                return Err(
+                    "a PROBE definition needs its numbers (the last is the tip diameter)".into(),
+                );
             }
-            if def.index_angles().is_none() && def.words.get(1).map(String::as_str) == Some("INDEX") && def.words.get(2).map(String::as_str) == Some("POL") {
+            if def.index_angles().is_none()
+                && def.words.get(1).map(String::as_str) == Some("INDEX")
+                && def.words.get(2).map(String::as_str) == Some("POL")
+            {
                 return Err("PROBE,INDEX,POL needs the two head angles".into());
             }
             Statement::SnsDef { label, def }

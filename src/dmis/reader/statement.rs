@@ -73,8 +73,14 @@ pub enum Side {
 /// The nominal geometry of a `FEAT` statement (cartesian forms).
 #[derive(Clone, Debug, PartialEq)]
 pub enum FeatureGeometry {
-    Point { point: Point, normal: Vector },
-    Plane { point: Point, normal: Vector },
+    Point {
+        point: Point,
+        normal: Vector,
+    },
+    Plane {
+        point: Point,
+        normal: Vector,
+    },
     Circle {
         side: Side,
         center: Point,
@@ -102,7 +108,9 @@ pub struct SensorDef {
 impl SensorDef {
     /// Tip diameter: the last value of a `PROBE` definition.
     pub fn tip_diameter(&self) -> Option<f64> {
-        self.is_probe().then(|| self.values.last().copied()).flatten()
+        self.is_probe()
+            .then(|| self.values.last().copied())
+            .flatten()
     }
 
     fn is_probe(&self) -> bool {
@@ -127,17 +135,42 @@ impl SensorDef {
 /// A statement the reader models.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Statement {
-    DmisMn { name: String, version: Option<String> },
-    FilNam { name: String, version: Option<String> },
-    Units { length: LengthUnit, angle: Option<String> },
+    DmisMn {
+        name: String,
+        version: Option<String>,
+    },
+    FilNam {
+        name: String,
+        version: Option<String>,
+    },
+    Units {
+        length: LengthUnit,
+        angle: Option<String>,
+    },
     /// `MODE/PROG,MAN`, `MODE/AUTO,...`: the words.
-    Mode { words: Vec<String> },
-    SnsDef { label: Label, def: SensorDef },
-    SnsLct { sensor: Label, rest: Vec<Param> },
-    SnsMnt { params: Vec<Param> },
+    Mode {
+        words: Vec<String>,
+    },
+    SnsDef {
+        label: Label,
+        def: SensorDef,
+    },
+    SnsLct {
+        sensor: Label,
+        rest: Vec<Param>,
+    },
+    SnsMnt {
+        params: Vec<Param>,
+    },
     /// `SNSET/APPRCH,4.0`: the setting word and the rest.
-    SnsSet { setting: String, params: Vec<Param> },
-    Feature { label: Label, geometry: FeatureGeometry },
+    SnsSet {
+        setting: String,
+        params: Vec<Param>,
+    },
+    Feature {
+        label: Label,
+        geometry: FeatureGeometry,
+    },
     /// `MEAS/PLANE,F(PLN1),4`.
     Meas {
         kind: String,
@@ -146,21 +179,49 @@ pub enum Statement {
     },
     EndMes,
     /// `PTMEAS/CART,x,y,z[,i,j,k]`.
-    PtMeas { point: Point, normal: Option<Vector> },
+    PtMeas {
+        point: Point,
+        normal: Option<Vector>,
+    },
     /// `GOTO/[CART,]x,y,z`.
-    GoTo { point: Point },
-    DatSet { label: Label, params: Vec<Param> },
-    DatDef { params: Vec<Param> },
-    Trans { label: Label, params: Vec<Param> },
-    Tol { label: Label, kind: String, params: Vec<Param> },
-    Output { params: Vec<Param> },
-    FedRat { params: Vec<Param> },
-    Disply { params: Vec<Param> },
-    Open { params: Vec<Param> },
+    GoTo {
+        point: Point,
+    },
+    DatSet {
+        label: Label,
+        params: Vec<Param>,
+    },
+    DatDef {
+        params: Vec<Param>,
+    },
+    Trans {
+        label: Label,
+        params: Vec<Param>,
+    },
+    Tol {
+        label: Label,
+        kind: String,
+        params: Vec<Param>,
+    },
+    Output {
+        params: Vec<Param>,
+    },
+    FedRat {
+        params: Vec<Param>,
+    },
+    Disply {
+        params: Vec<Param>,
+    },
+    Open {
+        params: Vec<Param>,
+    },
     EndFil,
     /// A statement the reader does not model (or a form of one it does not), as written
     /// (comments removed, continuations joined).
-    Unmodelled { line: usize, text: String },
+    Unmodelled {
+        line: usize,
+        text: String,
+    },
 }
 
 impl Statement {

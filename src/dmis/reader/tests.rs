@@ -146,3 +146,16 @@ fn latin1_and_bom_input_and_unknown_statements_are_not_fatal() {
     assert_eq!(p.encoding, Encoding::Utf8Bom);
     assert_eq!(p.statements.len(), 4);
 }
+
+#[test]
+fn arbitrary_bytes_never_panic() {
+    let mut rng = crate::plan::tests::Rng::new(0xd315);
+    let alphabet = b"FEAT/POINT,CART()=$'\n\r 0123456789.-+EeS$$PTMEAS GOTO\xc4\xff";
+    for _ in 0..3000 {
+        let len = rng.range(0.0, 80.0) as usize;
+        let bytes: Vec<u8> = (0..len)
+            .map(|_| alphabet[rng.range(0.0, alphabet.len() as f64) as usize])
+            .collect();
+        let _ = read_program(&bytes);
+    }
+}

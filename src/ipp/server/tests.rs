@@ -32,10 +32,16 @@ fn data(r: &[Response]) -> Vec<Value> {
 fn pt_meas_returns_the_surface_point_along_the_approach() {
     let mut cmm = VirtualCmm::new(Some(block()));
     session(&mut cmm);
-    cmm.handle(&cmd(3, "SetProp(Tool.PtMeasPar.Approach(10), Tool.PtMeasPar.Search(10))"));
+    cmm.handle(&cmd(
+        3,
+        "SetProp(Tool.PtMeasPar.Approach(10), Tool.PtMeasPar.Search(10))",
+    ));
     cmm.handle(&cmd(4, "OnPtMeasReport(X(), Y(), Z(), IJK())"));
     let r = cmm.handle(&cmd(5, "GoTo(X(30), Y(40), Z(70))"));
-    assert_eq!(r.iter().map(|r| r.reply.clone()).collect::<Vec<_>>(), [Reply::Ack, Reply::Done]);
+    assert_eq!(
+        r.iter().map(|r| r.reply.clone()).collect::<Vec<_>>(),
+        [Reply::Ack, Reply::Done]
+    );
     // Nominal 2 mm above the top face: the probe finds the face at z = 50.
     let r = cmm.handle(&cmd(6, "PtMeas(X(30), Y(40), Z(52), IJK(0, 0, 1))"));
     assert_eq!(r[0].reply, Reply::Ack);
