@@ -12,6 +12,8 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
+pub mod reader;
+
 use crate::math::{Point, Vector};
 use crate::plan::{label, Plan};
 
