@@ -243,3 +243,41 @@ fn an_exported_program_imports_back_to_the_same_points() {
             .any(|m| (m.point - mp.offset_point).norm() < 1e-4));
     }
 }
+
+#[test]
+fn nist_program_round_trips_every_point_and_move_through_export() {
+    // import → DMIS export → import again: every PTMEAS and, in order, every GOTO of the
+    // original program is in the exported one (the export adds a GOTO to each OP).
+    let (Some(prog), Some(stl)) = (
+        common::testdata("nist/IMTS_M_clean.dmi"),
+        common::testdata("nist/dcx_test_part.stl"),
+    ) else {
+        return;
+    };
+    let options = ImportOptions::new("dcx_test_part.stl", Units::Mm);
+    let first = import_files(&prog, &stl, &options).unwrap();
+    let exported = hvcmm::dmis::export_program(&first.plan, true).unwrap();
+    let original_gotos = scan(&prog, "GOTO/");
+    assert!(original_gotos.len() > 5);
+    let dir = tempfile::tempdir().unwrap();
+    let again_path = dir.path().join("again.dmi");
+    std::fs::write(&again_path, &exported).unwrap();
+    let exported_gotos = scan(&again_path, "GOTO/");
+    let mut it = exported_gotos.iter();
+    for g in &original_gotos {
+        assert!(
+            it.any(|e| (e - g).norm() < 1e-4),
+            "GOTO {g:?} missing or out of order"
+        );
+    }
+    let original_pts = scan(&prog, "PTMEAS/CART,");
+    let exported_pts = scan(&again_path, "PTMEAS/CART,");
+    assert_eq!(original_pts.len(), exported_pts.len());
+    for (a, b) in original_pts.iter().zip(&exported_pts) {
+        assert!((a - b).norm() < 1e-4);
+    }
+    // and the exported program imports to the same plan points
+    let second = import_files(&again_path, &stl, &options).unwrap();
+    assert_eq!(second.plan.points.len(), first.plan.points.len());
+    assert_eq!(second.moves.len(), exported_gotos.len());
+}

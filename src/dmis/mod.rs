@@ -117,6 +117,7 @@ pub fn write_program(plan: &Plan) -> String {
     line(format!("SNSET/APPRCH,{}", num(plan.approach)));
     line(format!("SNSET/RETRCT,{}", num(plan.approach)));
     line("MODE/PROG,MAN".into());
+    moves_outside_the_path(&mut line, "Lead-in", &plan.lead_in);
 
     for (i, mp) in plan.points.iter().enumerate() {
         let f = label(i + 1);
@@ -146,12 +147,33 @@ pub fn write_program(plan: &Plan) -> String {
             }
         }
     }
+    moves_outside_the_path(&mut line, "Exit", &plan.exit);
     line(String::new());
     line("ENDFIL".into());
     out
 }
 
 /// A number with four decimals, never "-0.0000".
+/// GOTOs for moves before the first or after the last measuring point (an imported
+/// program's), flagged as outside the checked guiding path.
+fn moves_outside_the_path(
+    line: &mut impl FnMut(String),
+    what: &str,
+    moves: &[crate::plan::PathPoint],
+) {
+    if moves.is_empty() {
+        return;
+    }
+    line(String::new());
+    line(format!(
+        "$$ {what}: {} move(s) from the imported program, outside the checked guiding path",
+        moves.len()
+    ));
+    for m in moves {
+        line(format!("GOTO/{}", point3(&m.at)));
+    }
+}
+
 pub fn num(v: f64) -> String {
     let s = format!("{v:.4}");
     if s.starts_with('-') && s[1..].bytes().all(|b| b == b'0' || b == b'.') {

@@ -34,7 +34,7 @@ pub fn import(program: &Path, part: &Path, units: Units, out: &Path) -> Result<(
     print!("{}", imported.report(options.far_threshold));
     crate::project::save_plan(out, &imported.plan)?;
     println!(
-        "wrote {} ({} measuring points; the {} moves are reported, not yet plan path points)",
+        "wrote {} ({} measuring points; {} moves kept as path points, not yet checked: run `hvcmm check`)",
         out.display(),
         imported.plan.points.len(),
         imported.moves.len()

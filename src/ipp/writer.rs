@@ -60,7 +60,9 @@ pub fn search_distance(plan: &Plan) -> f64 {
 /// The command sequence for `plan`. Tags step by 10 (by 1 when a plan is too long for
 /// that); `Err` when even that does not fit in five digits.
 pub fn plan_commands(plan: &Plan) -> Result<Vec<PlanCommand>, String> {
-    let count = 9 + 2 * plan.points.len();
+    let moves: usize =
+        plan.legs.iter().map(|l| l.via.len()).sum::<usize>() + plan.lead_in.len() + plan.exit.len();
+    let count = 9 + 2 * plan.points.len() + moves;
     let step = if count * 10 <= 99_999 {
         10
     } else if count <= 99_999 {
@@ -97,8 +99,16 @@ pub fn plan_commands(plan: &Plan) -> Result<Vec<PlanCommand>, String> {
         .map(|n| Value::Call(n.to_string(), vec![]))
         .collect();
     push("OnPtMeasReport", report, Role::Setup);
+    for m in &plan.lead_in {
+        push("GoTo", xyz(&m.at), Role::Move { before_mp: 1 });
+    }
     for (i, mp) in plan.points.iter().enumerate() {
         let seq = i + 1;
+        if let Some(leg) = i.checked_sub(1).and_then(|k| plan.legs.get(k)) {
+            for v in &leg.via {
+                push("GoTo", xyz(&v.at), Role::Move { before_mp: seq });
+            }
+        }
         push("GoTo", xyz(&mp.offset_point), Role::Move { before_mp: seq });
         let mut args = xyz(&mp.point);
         let n = mp.normal;
@@ -107,6 +117,15 @@ pub fn plan_commands(plan: &Plan) -> Result<Vec<PlanCommand>, String> {
             vec![Value::Num(n.x), Value::Num(n.y), Value::Num(n.z)],
         ));
         push("PtMeas", args, Role::Measure { seq });
+    }
+    for m in &plan.exit {
+        push(
+            "GoTo",
+            xyz(&m.at),
+            Role::Move {
+                before_mp: plan.points.len() + 1,
+            },
+        );
     }
     push("EndSession", vec![], Role::End);
     Ok(out)

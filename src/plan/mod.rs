@@ -96,6 +96,13 @@ pub struct Plan {
     /// The guiding path between successive OPs: leg k runs from OP_k to OP_{k+1}.
     #[serde(default)]
     pub legs: Vec<Leg>,
+    /// Moves before the first OP (an imported program's lead-in), tip centres, part frame.
+    /// Not part of the checked guiding path: the DMIS program says so.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lead_in: Vec<PathPoint>,
+    /// Moves after the last measuring point (an imported program's exit), likewise.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub exit: Vec<PathPoint>,
 }
 
 /// Why a measuring point could not be added.
@@ -120,6 +127,8 @@ impl Plan {
             approach,
             points: Vec::new(),
             legs: Vec::new(),
+            lead_in: Vec::new(),
+            exit: Vec::new(),
         }
     }
 

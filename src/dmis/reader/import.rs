@@ -129,6 +129,26 @@ impl ImportedProgram {
     }
 }
 
+/// Puts every GOTO on the plan's path: those between MP k and MP k + 1 become the
+/// imported path points of guiding segment k, those before the first MP the lead-in,
+/// those after the last the exit.
+fn place_moves(plan: &mut Plan, moves: &[ImportedMove]) {
+    use crate::plan::{PathPoint, PathPointKind};
+    let n = plan.points.len();
+    plan.normalize_legs();
+    for m in moves {
+        let p = PathPoint {
+            at: m.point,
+            kind: PathPointKind::Imported,
+        };
+        match m.after_mp {
+            0 => plan.lead_in.push(p),
+            k if k >= n => plan.exit.push(p),
+            k => plan.legs[k - 1].via.push(p),
+        }
+    }
+}
+
 /// Why a program could not be imported.
 #[derive(Debug, thiserror::Error)]
 pub enum ImportError {
@@ -317,6 +337,7 @@ pub fn import_program(
     if points.is_empty() {
         warnings.push("the program has no PTMEAS: the plan has no measuring points".into());
     }
+    place_moves(&mut plan, &moves);
     Ok(ImportedProgram {
         plan,
         points,
