@@ -32,6 +32,10 @@ pub enum ProjectError {
     },
     #[error("{}: cannot serialise the plan: {message}", path.display())]
     Serialize { path: PathBuf, message: String },
+    /// The file parses but holds a value no plan can have (a non-number, a negative
+    /// approach, a zero normal, an unindexable head angle).
+    #[error("{}: {message}", path.display())]
+    Invalid { path: PathBuf, message: String },
 }
 
 /// The RON options used to read plan files: `Some(...)` may be left out of optional fields.
@@ -84,14 +88,59 @@ pub fn parse_plan(text: &str, path: &Path) -> Result<Plan, ProjectError> {
             });
         }
     }
-    options
+    let plan = options
         .from_str::<Plan>(text)
         .map_err(|e| ProjectError::Parse {
             path: path.to_path_buf(),
             line: e.span.start.line,
             column: e.span.start.col,
             message: e.code.to_string(),
-        })
+        })?;
+    check_values(&plan).map_err(|message| ProjectError::Invalid {
+        path: path.to_path_buf(),
+        message,
+    })?;
+    Ok(plan)
+}
+
+/// The checks RON's types cannot make: every number finite, approach and tip diameter
+/// positive, normals of unit length, head angles on the index grid. (RON reads `NaN` and
+/// `inf`; a plan holding them would be exported as a DMIS program with "NaN" in it.)
+fn check_values(plan: &Plan) -> Result<(), String> {
+    let finite = |what: &str, v: &[f64]| {
+        if v.iter().all(|c| c.is_finite()) {
+            Ok(())
+        } else {
+            Err(format!("{what} {v:?} is not a finite number"))
+        }
+    };
+    let positive = |what: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(format!("{what} {v} must be a positive finite number of mm"))
+        }
+    };
+    positive("approach", plan.approach)?;
+    positive("probe tip_diameter", plan.probe.tip_diameter)?;
+    finite("probe stylus_length", &[plan.probe.stylus_length])?;
+    plan.probe.head.validate().map_err(|e| format!("probe head: {e}"))?;
+    let pose = &plan.part.pose;
+    finite("part pose translation", pose.translation.as_slice())?;
+    finite("part pose rotation", pose.rotation.as_slice())?;
+    for (i, mp) in plan.points.iter().enumerate() {
+        let at = |what: &str| format!("measuring point {}: {what}", i + 1);
+        finite(&at("point"), mp.point.coords.as_slice())?;
+        finite(&at("normal"), mp.normal.as_slice())?;
+        finite(&at("offset_point"), mp.offset_point.coords.as_slice())?;
+        if (mp.normal.norm() - 1.0).abs() > 1e-6 {
+            return Err(at(&format!(
+                "normal {:?} is not a unit vector",
+                mp.normal.as_slice()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Loads a plan saved by [`save_plan`] (or written by hand).

@@ -1,0 +1,8 @@
+#![no_main]
+//! Fuzz target `script`: see `hvcmm_fuzz` (fuzz/src/lib.rs) for the properties checked.
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    hvcmm_fuzz::script_text(data);
+});
