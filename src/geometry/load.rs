@@ -219,6 +219,11 @@ fn count_edges(groups: &[&[[u32; 3]]]) -> (usize, usize) {
     (boundary, non_manifold)
 }
 
+/// File coordinates further from zero than this (mm, after scaling) are refused: edge
+/// cross products of coordinates near `f64::MAX` overflow to infinity, which would give
+/// the part NaN normals. 10⁷ m is far beyond any part a CMM measures.
+pub const MAX_COORDINATE_MM: f64 = 1e10;
+
 /// File coordinates closer to zero than this (in mm, after scaling) are exactly zero.
 pub const SNAP_TO_ZERO_MM: f64 = 1e-9;
 
@@ -255,16 +260,17 @@ impl MeshBuilder {
         }
     }
 
-    /// A file coordinate converted to mm, or `None` if it is (or becomes) NaN or infinite.
-    /// Negative zero and values within [`SNAP_TO_ZERO_MM`] of zero become `0.0`, so that
-    /// such vertices merge.
+    /// A file coordinate converted to mm, or `None` if it is (or becomes) NaN, infinite or
+    /// beyond [`MAX_COORDINATE_MM`]. Negative zero and values within [`SNAP_TO_ZERO_MM`]
+    /// of zero become `0.0`, so that such vertices merge.
     #[inline]
     pub(crate) fn to_mm(&self, raw: f64) -> Option<f64> {
         let v = raw * self.scale;
         if v.abs() < SNAP_TO_ZERO_MM {
             Some(0.0)
         } else {
-            v.is_finite().then_some(v)
+            // Also false for NaN.
+            (v.abs() <= MAX_COORDINATE_MM).then_some(v)
         }
     }
 

@@ -120,7 +120,7 @@ fn parse_binary(bytes: &[u8], scale: f64) -> Result<Parsed, ParseError> {
                     (
                         Location::Byte(offset + at as u64),
                         format!(
-                            "triangle {}, vertex {}: {} coordinate is {} (not a finite number)",
+                            "triangle {}, vertex {}: {} coordinate is {} (not a finite number of at most 1e10 mm)",
                             i + 1,
                             v + 1,
                             ["x", "y", "z"][k],
