@@ -2,6 +2,8 @@
 //! folder, fsync, rename over the old file, fsync the folder) so a crash never leaves a
 //! half-written plan. [`write_atomic`] is shared by every file HVCMM writes.
 
+pub mod autosave;
+
 use crate::plan::{Plan, PLAN_FORMAT_VERSION};
 use serde::Deserialize;
 use std::fs;
