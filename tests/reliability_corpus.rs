@@ -292,6 +292,11 @@ fn every_part_and_its_broken_variants_load_or_fail_cleanly() {
 
 #[test]
 fn synthetic_inputs_fail_cleanly_with_bounded_allocation() {
+    // The instrument sees allocations (else the bound below would prove nothing).
+    LARGEST.with(|c| c.set(0));
+    let probe: Vec<u8> = Vec::with_capacity(3 << 20);
+    assert!(LARGEST.with(|c| c.get()) >= 3 << 20);
+    drop(probe);
     let stl = Path::new("synthetic.stl");
     let obj = Path::new("synthetic.obj");
     let mut rng = Rng(7);
@@ -327,8 +332,8 @@ fn synthetic_inputs_fail_cleanly_with_bounded_allocation() {
         fan.push_str(" 2 3");
     }
     fan.push('\n');
-    let m = check_load(obj, fan.as_bytes(), "400 000-corner fan").unwrap();
-    assert_eq!(m.source_triangles, 399_998);
+    let m = check_load(obj, fan.as_bytes(), "400 001-corner fan").unwrap();
+    assert_eq!(m.source_triangles, 399_999);
     // Pure random bytes under both names.
     for len in [10, 84, 100, 134, 1000, 50_000] {
         for _ in 0..5 {

@@ -103,7 +103,13 @@ pub fn check_program(plan: &Plan, program: &str) {
     }
     want.push("ENDFIL");
     assert_eq!(words, want, "{program}");
-    assert_eq!(program.matches('\'').count(), 2, "{program}");
+    // Outside `$$` comments, only DMISMN's quoted name has apostrophes.
+    let quotes: usize = program
+        .lines()
+        .filter(|l| !l.starts_with("$$"))
+        .map(|l| l.matches('\'').count())
+        .sum();
+    assert_eq!(quotes, 2, "{program}");
     let name = &st[0].params[0];
     assert!(name.starts_with('\'') && name.ends_with('\'') && name.len() >= 2);
     assert_eq!(st[0].params[1], "5.1");
