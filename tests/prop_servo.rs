@@ -55,9 +55,19 @@ fn config(cases: u32) -> ProptestConfig {
 /// A part in its own frame and where it sits (part → machine).
 #[derive(Clone, Debug)]
 enum Shape {
-    Box { min: [f64; 3], size: [f64; 3] },
-    Blob { radius: f64, bump: f64, n_lon: usize, n_lat: usize },
-    Wall { half: f64 },
+    Box {
+        min: [f64; 3],
+        size: [f64; 3],
+    },
+    Blob {
+        radius: f64,
+        bump: f64,
+        n_lon: usize,
+        n_lat: usize,
+    },
+    Wall {
+        half: f64,
+    },
 }
 
 #[derive(Clone, Debug)]
@@ -98,14 +108,20 @@ fn build_scene(spec: &SceneSpec) -> HapticScene {
     let names = catalog.stylus_names();
     let d = catalog.default_assembly();
     let stylus = names[spec.stylus % names.len()];
-    let asm = catalog.assembly(&d.probe.name, stylus, None).expect("catalog stylus");
+    let asm = catalog
+        .assembly(&d.probe.name, stylus, None)
+        .expect("catalog stylus");
     let head = HeadAngles::new(
         7.5 * f64::from(spec.head_a),
         7.5 * f64::from(spec.head_b) - 180.0,
     )
     .expect("grid angles");
     let pose = Isometry::from_parts(
-        Translation3::new(spec.translation[0], spec.translation[1], spec.translation[2]),
+        Translation3::new(
+            spec.translation[0],
+            spec.translation[1],
+            spec.translation[2],
+        ),
         UnitQuaternion::from_scaled_axis(Vector::from(spec.rotation)),
     );
     HapticScene::new(
@@ -144,26 +160,40 @@ fn scene_spec() -> impl Strategy<Value = SceneSpec> {
         0u8..=14,
         0u8..=48,
     )
-        .prop_map(|(shape, rotation, (x, y, z), stylus, head_a, head_b)| SceneSpec {
-            shape,
-            rotation,
-            translation: [x, y, z],
-            stylus,
-            head_a,
-            head_b,
-        })
+        .prop_map(
+            |(shape, rotation, (x, y, z), stylus, head_a, head_b)| SceneSpec {
+                shape,
+                rotation,
+                translation: [x, y, z],
+                stylus,
+                head_a,
+                head_b,
+            },
+        )
 }
 
 /// What the device does next.
 #[derive(Clone, Debug)]
 enum Segment {
     /// A straight move at up to 1 m/s (1 mm per tick), `buttons` held.
-    Move { to: [f64; 3], ticks: u32, buttons: u32 },
+    Move {
+        to: [f64; 3],
+        ticks: u32,
+        buttons: u32,
+    },
     /// One sample far away (a tracking glitch), reported velocity as given.
-    Jump { to: [f64; 3], velocity: f64 },
+    Jump {
+        to: [f64; 3],
+        velocity: f64,
+    },
     /// `ticks` faulty samples of one kind.
-    Fault { kind: u8, ticks: u32 },
-    Hold { ticks: u32 },
+    Fault {
+        kind: u8,
+        ticks: u32,
+    },
+    Hold {
+        ticks: u32,
+    },
 }
 
 fn segment() -> impl Strategy<Value = Segment> {
@@ -233,7 +263,11 @@ fn run_and_check(scene: &HapticScene, segments: &[Segment]) -> Result<(), TestCa
         ticks += 1;
         let f = out.force;
         prop_assert!(f.iter().all(|c| c.is_finite()), "force {f:?} at {s:?}");
-        prop_assert!(f.norm() <= max * (1.0 + 1e-12), "force {} N > {max} N", f.norm());
+        prop_assert!(
+            f.norm() <= max * (1.0 + 1e-12),
+            "force {} N > {max} N",
+            f.norm()
+        );
         if !s.is_sane() {
             bad += 1;
             prop_assert_eq!(f, Vector::zeros());
@@ -247,7 +281,10 @@ fn run_and_check(scene: &HapticScene, segments: &[Segment]) -> Result<(), TestCa
             CONTACT_TICKS.fetch_add(1, Ordering::Relaxed);
         }
         let proxy = out.proxy;
-        prop_assert!(proxy.coords.iter().all(|c| c.is_finite()), "proxy {proxy:?}");
+        prop_assert!(
+            proxy.coords.iter().all(|c| c.is_finite()),
+            "proxy {proxy:?}"
+        );
         let local = scene.part_pose_inv * proxy;
         let (dist, tri, _) = brute_closest(mesh, &local);
         prop_assert!(
@@ -255,7 +292,10 @@ fn run_and_check(scene: &HapticScene, segments: &[Segment]) -> Result<(), TestCa
             "proxy {proxy:?} is {dist} mm from triangle {tri}, tip radius {r}"
         );
         prop_assert!(!inside(mesh, &local), "proxy {proxy:?} inside the part");
-        prop_assert!(proxy.z >= scene.table_top_z + r - 1e-6, "proxy {proxy:?} below table");
+        prop_assert!(
+            proxy.z >= scene.table_top_z + r - 1e-6,
+            "proxy {proxy:?} below table"
+        );
         Ok(())
     };
     // The device starts at rest above everything.
@@ -277,7 +317,10 @@ fn run_and_check(scene: &HapticScene, segments: &[Segment]) -> Result<(), TestCa
             Segment::Jump { to, velocity } => {
                 t += 0.001;
                 hip = Point::from(to);
-                check(&mut servo, sample(t, hip, Vector::new(velocity, 0.0, 0.0), 0))?;
+                check(
+                    &mut servo,
+                    sample(t, hip, Vector::new(velocity, 0.0, 0.0), 0),
+                )?;
             }
             Segment::Fault { kind, ticks } => {
                 for _ in 0..ticks {
@@ -408,8 +451,8 @@ fn check_crossing(c: Crossing) -> Result<(), TestCaseError> {
         let half_t = WALL_THICKNESS / 2.0;
         // In the wall's frame: normal +z towards the start side (times `side`).
         let n = Vector::z() * c.side;
-        let into = -n * c.tilt.cos()
-            + Vector::new(c.azimuth.cos(), c.azimuth.sin(), 0.0) * c.tilt.sin();
+        let into =
+            -n * c.tilt.cos() + Vector::new(c.azimuth.cos(), c.azimuth.sin(), 0.0) * c.tilt.sin();
         let start = Point::new(c.start_uv.0, c.start_uv.1, 0.0) + n * (half_t + r + c.gap);
         // Travel until `depth` beyond the far face (along the normal).
         let travel = (2.0 * half_t + 2.0 * r + c.gap + c.depth) / c.tilt.cos();

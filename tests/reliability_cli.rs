@@ -12,7 +12,9 @@ fn hvcmm() -> Command {
 }
 
 fn assets(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join(name)
 }
 
 fn run(args: &[&std::ffi::OsStr]) -> Output {
@@ -36,7 +38,10 @@ fn assert_usage_error(out: &Output, needle: &str) {
     let err = String::from_utf8_lossy(&out.stderr).into_owned();
     assert_eq!(out.status.code(), Some(2), "stderr: {err}");
     let first = err.lines().next().unwrap_or_default();
-    assert!(first.starts_with("error: ") && err.contains(needle), "{err}");
+    assert!(
+        first.starts_with("error: ") && err.contains(needle),
+        "{err}"
+    );
 }
 
 fn os(s: &str) -> &std::ffi::OsStr {
@@ -62,7 +67,11 @@ fn successes_exit_zero_with_empty_stderr() {
     let dir = tempfile::tempdir().unwrap();
     let out = run(&[os("info"), assets("sample_step_block.stl").as_os_str()]);
     assert_eq!(out.status.code(), Some(0));
-    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = run(&[
         os("replay"),
         assets("demo_session.ron").as_os_str(),
@@ -89,11 +98,24 @@ fn info_bad_inputs() {
     let missing = d.join("missing.stl");
     assert_user_error(&run(&[os("info"), missing.as_os_str()]), &["missing.stl"]);
     // A folder, an empty file, text, random bytes, a huge count header, broken OBJ.
-    assert_user_error(&run(&[os("info"), d.as_os_str()]), &[&d.display().to_string()]);
+    assert_user_error(
+        &run(&[os("info"), d.as_os_str()]),
+        &[&d.display().to_string()],
+    );
     let empty = write(d, "empty.stl", b"");
-    assert_user_error(&run(&[os("info"), empty.as_os_str()]), &["empty.stl", "empty"]);
-    let prose = write(d, "prose.stl", b"this is not a part file at all, it is prose\n");
-    assert_user_error(&run(&[os("info"), prose.as_os_str()]), &["prose.stl", "byte"]);
+    assert_user_error(
+        &run(&[os("info"), empty.as_os_str()]),
+        &["empty.stl", "empty"],
+    );
+    let prose = write(
+        d,
+        "prose.stl",
+        b"this is not a part file at all, it is prose\n",
+    );
+    assert_user_error(
+        &run(&[os("info"), prose.as_os_str()]),
+        &["prose.stl", "byte"],
+    );
     let mut huge = vec![0u8; 80];
     huge.extend(u32::MAX.to_le_bytes());
     huge.extend([7u8; 500]);
@@ -130,7 +152,11 @@ fn replay_bad_inputs() {
         ])
     };
     assert_user_error(&replay(&d.join("nope.ron")), &["nope.ron"]);
-    let syntax = write(d, "syntax.ron", b"Script(part: \"p.stl\",\n  start: (0, 0, 1)\n  steps: [])");
+    let syntax = write(
+        d,
+        "syntax.ron",
+        b"Script(part: \"p.stl\",\n  start: (0, 0, 1)\n  steps: [])",
+    );
     assert_user_error(&replay(&syntax), &["syntax.ron:3:"]);
     let sample = assets("sample_step_block.stl");
     let cases: [(&str, String, &[&str]); 6] = [
@@ -171,10 +197,18 @@ fn replay_bad_inputs() {
     }
     // A broken part file the script names: the part's name and place.
     let cut = write(d, "cut.stl", &std::fs::read(&sample).unwrap()[..200]);
-    let script = write(d, "cut.ron", script_text(&cut, "", "Hold(ms: 1)").as_bytes());
+    let script = write(
+        d,
+        "cut.ron",
+        script_text(&cut, "", "Hold(ms: 1)").as_bytes(),
+    );
     assert_user_error(&replay(&script), &["cut.stl", "byte 200"]);
     // The output folder is a file.
-    let good = write(d, "good.ron", script_text(&sample, "", "Hold(ms: 1)").as_bytes());
+    let good = write(
+        d,
+        "good.ron",
+        script_text(&sample, "", "Hold(ms: 1)").as_bytes(),
+    );
     let file = write(d, "afile", b"x");
     let out = run(&[
         os("replay"),
@@ -192,7 +226,12 @@ fn export_bad_inputs() {
     let d = dir.path();
     let dmi = d.join("o.dmi");
     let export = |plan: &Path, dmi: &Path| {
-        run(&[os("export"), plan.as_os_str(), os("--dmis"), dmi.as_os_str()])
+        run(&[
+            os("export"),
+            plan.as_os_str(),
+            os("--dmis"),
+            dmi.as_os_str(),
+        ])
     };
     assert_user_error(&export(&d.join("absent.ron"), &dmi), &["absent.ron"]);
     let binary = write(d, "binary.ron", &[0xff, 0xfe, 0x00, 0x41]);
@@ -210,7 +249,11 @@ fn export_bad_inputs() {
     assert_eq!(out.status.code(), Some(0));
     let text = std::fs::read_to_string(tmp.path().join("plan.ron")).unwrap();
     assert!(text.contains("version: 1,"));
-    let future = write(d, "future.ron", text.replace("version: 1,", "version: 7,").as_bytes());
+    let future = write(
+        d,
+        "future.ron",
+        text.replace("version: 1,", "version: 7,").as_bytes(),
+    );
     assert_user_error(&export(&future, &dmi), &["future.ron", "version 7"]);
     // A plan with a non-number in it is refused with its place, not exported as "NaN".
     let nan = text.replacen("approach: 5.0", "approach: NaN", 1);

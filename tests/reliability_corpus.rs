@@ -58,7 +58,8 @@ fn check_load(name: &Path, bytes: &[u8], what: &str) -> Result<LoadedMesh, LoadE
     LARGEST.with(|c| c.set(0));
     let result = std::panic::catch_unwind(|| load_mesh_bytes(name, bytes, Units::Mm));
     let largest = LARGEST.with(|c| c.get());
-    let result = result.unwrap_or_else(|_| panic!("{}: {what}: the loader panicked", name.display()));
+    let result =
+        result.unwrap_or_else(|_| panic!("{}: {what}: the loader panicked", name.display()));
     assert!(
         largest <= allocation_limit(bytes.len()),
         "{}: {what}: one allocation of {largest} bytes for {} input bytes",
@@ -151,7 +152,8 @@ fn sample_of(bytes: &[u8], binary: bool) -> Vec<u8> {
 }
 
 fn is_binary_stl(name: &Path, bytes: &[u8]) -> bool {
-    name.extension().is_some_and(|e| e.eq_ignore_ascii_case("stl"))
+    name.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("stl"))
         && hvcmm::geometry::stl::detect(bytes) == hvcmm::geometry::load::Format::BinaryStl
 }
 
@@ -198,7 +200,9 @@ fn variants(name: &Path, bytes: &[u8], rng: &mut Rng) -> Vec<(String, Vec<u8>)> 
         }
     } else {
         let text = String::from_utf8_lossy(&base).into_owned();
-        for bad in ["nan", "NaN", "inf", "-inf", "1e999", "0x1p3", "--1", "1.2.3"] {
+        for bad in [
+            "nan", "NaN", "inf", "-inf", "1e999", "0x1p3", "--1", "1.2.3",
+        ] {
             let mut count = 0;
             let patched: String = text
                 .split('\n')
@@ -207,7 +211,11 @@ fn variants(name: &Path, bytes: &[u8], rng: &mut Rng) -> Vec<(String, Vec<u8>)> 
                     let hit = (t.starts_with("vertex") || t.starts_with("v ")) && rng.below(7) == 0;
                     if hit && count < 20 {
                         count += 1;
-                        let key = if t.starts_with("vertex") { "vertex" } else { "v" };
+                        let key = if t.starts_with("vertex") {
+                            "vertex"
+                        } else {
+                            "v"
+                        };
                         format!("{key} 1 {bad} 3")
                     } else {
                         line.to_string()
@@ -232,7 +240,10 @@ fn variants(name: &Path, bytes: &[u8], rng: &mut Rng) -> Vec<(String, Vec<u8>)> 
             let mut lines: Vec<&str> = text.split('\n').collect();
             let at = rng.below(lines.len());
             lines.insert(at, garbage);
-            out.push((format!("line {} is {garbage:?}", at + 1), lines.join("\n").into_bytes()));
+            out.push((
+                format!("line {} is {garbage:?}", at + 1),
+                lines.join("\n").into_bytes(),
+            ));
         }
         let long = format!("{}\n{}", "x".repeat(200_000), text);
         out.push(("a 200 000-byte first line".into(), long.into_bytes()));

@@ -62,7 +62,8 @@ fn autosave_writes_after_the_interval_and_a_save_removes_it() {
     let t0 = Instant::now();
     // Nothing changed: nothing to write however long it waits.
     assert!(!auto.poll(t0 + Duration::from_secs(600), &p).unwrap());
-    p.add_measuring_point(Point::new(9.0, 9.0, 9.0), Vector::x()).unwrap();
+    p.add_measuring_point(Point::new(9.0, 9.0, 9.0), Vector::x())
+        .unwrap();
     auto.changed(t0);
     assert!(auto.has_unsaved_changes() && auto.needs_autosave());
     assert!(!auto.poll(t0 + Duration::from_secs(59), &p).unwrap());
@@ -73,7 +74,9 @@ fn autosave_writes_after_the_interval_and_a_save_removes_it() {
     // Written once per change, not at every poll.
     assert!(!auto.poll(t0 + Duration::from_secs(200), &p).unwrap());
     // The start after a crash (no quit) finds it: newer than the project, different.
-    let found = find_recovery(Some(&project), &recovery).unwrap().expect("recovery");
+    let found = find_recovery(Some(&project), &recovery)
+        .unwrap()
+        .expect("recovery");
     assert_eq!(found.plan, p);
     assert_eq!(found.path, recovery);
     // A save makes it stale and removes it.
@@ -95,7 +98,9 @@ fn quit_keeps_unsaved_work_and_a_clean_exit_leaves_nothing() {
     auto.changed(t0);
     auto.quit(&p).unwrap();
     let recovery = auto.recovery().to_path_buf();
-    let found = find_recovery(Some(&project), &recovery).unwrap().expect("offered");
+    let found = find_recovery(Some(&project), &recovery)
+        .unwrap()
+        .expect("offered");
     assert_eq!(found.plan, p);
     assert_ne!(load_plan(&project).unwrap(), p);
 
@@ -105,7 +110,13 @@ fn quit_keeps_unsaved_work_and_a_clean_exit_leaves_nothing() {
     auto.changed(t0);
     assert!(auto.poll(t0, &p).unwrap());
     auto.quit(&p).unwrap();
-    assert_eq!(find_recovery(Some(&project), &recovery).unwrap().unwrap().plan, p);
+    assert_eq!(
+        find_recovery(Some(&project), &recovery)
+            .unwrap()
+            .unwrap()
+            .plan,
+        p
+    );
 
     // The operator declines the recovery: it is gone.
     discard_recovery(&recovery).unwrap();
@@ -145,7 +156,13 @@ fn stale_or_identical_recovery_files_are_not_offered() {
     // A project that no longer exists: the recovery is offered.
     fs::write(&recovery, plan_to_string(&old).unwrap()).unwrap();
     fs::remove_file(&project).unwrap();
-    assert_eq!(find_recovery(Some(&project), &recovery).unwrap().unwrap().plan, old);
+    assert_eq!(
+        find_recovery(Some(&project), &recovery)
+            .unwrap()
+            .unwrap()
+            .plan,
+        old
+    );
     // A damaged recovery file is an error naming it, and is kept.
     fs::write(&recovery, "Plan(version: 1, name: ").unwrap();
     let e = find_recovery(Some(&project), &recovery).unwrap_err();
@@ -215,8 +232,16 @@ fn values_no_plan_can_have_are_refused_with_the_field() {
         ("tip_diameter: 2.0", "tip_diameter: inf", "tip_diameter"),
         ("a: 30.0", "a: 31.0", "head"),
         ("(0.0, 0.0, 1.0)", "(0.0, 0.0, 2.0)", "unit vector"),
-        ("(0.0, 2.0, 3.0)", "(NaN, 2.0, 3.0)", "measuring point 1: point"),
-        ("(1.0, 2.0, 8.0)", "(1.0, -inf, 8.0)", "measuring point 2: offset_point"),
+        (
+            "(0.0, 2.0, 3.0)",
+            "(NaN, 2.0, 3.0)",
+            "measuring point 1: point",
+        ),
+        (
+            "(1.0, 2.0, 8.0)",
+            "(1.0, -inf, 8.0)",
+            "measuring point 2: offset_point",
+        ),
     ];
     for (from, to, needle) in cases {
         assert!(text.contains(from), "{from} not in\n{text}");
@@ -224,7 +249,10 @@ fn values_no_plan_can_have_are_refused_with_the_field() {
         let e = parse_plan(&bad, path).unwrap_err();
         assert!(matches!(e, ProjectError::Invalid { .. }), "{to}: {e}");
         let shown = e.to_string();
-        assert!(shown.starts_with("bad.ron: ") && shown.contains(needle), "{shown}");
+        assert!(
+            shown.starts_with("bad.ron: ") && shown.contains(needle),
+            "{shown}"
+        );
     }
     assert!(parse_plan(&text, path).is_ok());
 }

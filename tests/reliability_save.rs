@@ -77,14 +77,20 @@ fn check_file(path: &Path, before: u64) -> u64 {
     let g = generation(&loaded).expect("a generation name");
     assert!(g >= before, "generation went back from {before} to {g}");
     assert_eq!(loaded.points.len(), POINTS, "generation {g}");
-    assert!(loaded == plan(g), "generation {g} differs from what was saved");
+    assert!(
+        loaded == plan(g),
+        "generation {g} differs from what was saved"
+    );
     g
 }
 
 struct Lcg(u64);
 impl Lcg {
     fn below(&mut self, n: u64) -> u64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 33) % n
     }
 }
@@ -132,7 +138,10 @@ fn sigkill_during_saves_never_loses_the_project() {
          {advanced} a new one (up to {max_gens} saves per trial); every file complete and loadable",
         started.elapsed().as_secs_f64()
     );
-    assert!(advanced > 0, "the child never completed a save: the test proves nothing");
+    assert!(
+        advanced > 0,
+        "the child never completed a save: the test proves nothing"
+    );
     // Killed saves leave at most their temporary files behind, never a partial project.
     let names: Vec<String> = std::fs::read_dir(dir.path())
         .unwrap()

@@ -64,7 +64,9 @@ fn nums(s: &Statement, params: &[String]) -> Vec<f64> {
         .iter()
         .map(|p| {
             assert!(
-                !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit() || b == b'-' || b == b'.'),
+                !p.is_empty()
+                    && p.bytes()
+                        .all(|b| b.is_ascii_digit() || b == b'-' || b == b'.'),
                 "line {}: {} parameter {p:?} is not a plain decimal",
                 s.line,
                 s.word
@@ -78,7 +80,12 @@ fn nums(s: &Statement, params: &[String]) -> Vec<f64> {
 /// Each number is the value rounded to four decimals (half a unit of the last digit,
 /// plus the value's own rounding).
 fn assert_close(s: &Statement, got: &[f64], want: &[f64]) {
-    assert_eq!(got.len(), want.len(), "line {}: {got:?} vs {want:?}", s.line);
+    assert_eq!(
+        got.len(),
+        want.len(),
+        "line {}: {got:?} vs {want:?}",
+        s.line
+    );
     for (g, w) in got.iter().zip(want) {
         let tol = 5e-5 * (1.0 + 1e-9) + w.abs() * 4.0 * f64::EPSILON;
         assert!(
@@ -116,11 +123,16 @@ pub fn check_program(plan: &Plan, program: &str) {
     assert_eq!(st[1].params, ["MM", "ANGDEC"]);
 
     let sensor = st[2].label.clone().expect("SNSDEF has a label");
-    assert!(sensor.starts_with("S(") && sensor.ends_with(')'), "{sensor}");
+    assert!(
+        sensor.starts_with("S(") && sensor.ends_with(')'),
+        "{sensor}"
+    );
     let inner = &sensor[2..sensor.len() - 1];
     assert!(
         !inner.is_empty()
-            && inner.bytes().all(|b| b.is_ascii_uppercase() || b.is_ascii_digit() || b == b'_')
+            && inner
+                .bytes()
+                .all(|b| b.is_ascii_uppercase() || b.is_ascii_digit() || b == b'_')
             && !inner.as_bytes()[0].is_ascii_digit(),
         "bad sensor label {sensor}"
     );
@@ -130,7 +142,15 @@ pub fn check_program(plan: &Plan, program: &str) {
     assert_close(
         &st[2],
         &nums(&st[2], &st[2].params[3..]),
-        &[p.head.a, p.head.b, d.x, d.y, d.z, p.stylus_length, p.tip_diameter],
+        &[
+            p.head.a,
+            p.head.b,
+            d.x,
+            d.y,
+            d.z,
+            p.stylus_length,
+            p.tip_diameter,
+        ],
     );
     assert_eq!(st[3].params, [sensor.clone()]);
     for (s, what) in [(&st[4], "APPRCH"), (&st[5], "RETRCT")] {

@@ -22,7 +22,10 @@ use std::path::Path;
 /// A loader error names the file and a place in it (or says why the whole file fails).
 fn check_load_error(name: &Path, e: &LoadError) {
     let shown = e.to_string();
-    assert!(shown.starts_with(&format!("{}: ", name.display())), "{shown}");
+    assert!(
+        shown.starts_with(&format!("{}: ", name.display())),
+        "{shown}"
+    );
     assert_eq!(shown.lines().count(), 1, "{shown:?}");
     if e.location == Location::Whole {
         let m = &e.message;
@@ -58,7 +61,12 @@ pub fn part_file(name: &str, data: &[u8]) {
                 );
             }
             let bb = part.aabb();
-            assert!(bb.min.coords.iter().chain(bb.max.coords.iter()).all(|c| c.is_finite()));
+            assert!(bb
+                .min
+                .coords
+                .iter()
+                .chain(bb.max.coords.iter())
+                .all(|c| c.is_finite()));
         }
     }
 }

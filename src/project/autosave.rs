@@ -36,7 +36,11 @@ pub fn recovery_path(project: &Path) -> PathBuf {
 /// The per-user state folder: `$XDG_STATE_HOME/hvcmm`, else `$HOME/.local/state/hvcmm`
 /// (Unix), `%LOCALAPPDATA%\hvcmm` (Windows); `None` when none of these is set.
 pub fn state_dir() -> Option<PathBuf> {
-    let env = |k: &str| std::env::var_os(k).filter(|v| !v.is_empty()).map(PathBuf::from);
+    let env = |k: &str| {
+        std::env::var_os(k)
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+    };
     if let Some(d) = env("XDG_STATE_HOME") {
         return Some(d.join("hvcmm"));
     }

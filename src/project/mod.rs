@@ -126,7 +126,10 @@ fn check_values(plan: &Plan) -> Result<(), String> {
     positive("approach", plan.approach)?;
     positive("probe tip_diameter", plan.probe.tip_diameter)?;
     finite("probe stylus_length", &[plan.probe.stylus_length])?;
-    plan.probe.head.validate().map_err(|e| format!("probe head: {e}"))?;
+    plan.probe
+        .head
+        .validate()
+        .map_err(|e| format!("probe head: {e}"))?;
     let pose = &plan.part.pose;
     finite("part pose translation", pose.translation.as_slice())?;
     finite("part pose rotation", pose.rotation.as_slice())?;
