@@ -152,7 +152,7 @@ pub fn check_program(plan: &Plan, program: &str) {
             p.tip_diameter,
         ],
     );
-    assert_eq!(st[3].params, [sensor.clone()]);
+    assert_eq!(st[3].params, std::slice::from_ref(&sensor));
     for (s, what) in [(&st[4], "APPRCH"), (&st[5], "RETRCT")] {
         assert_eq!(s.params[0], what);
         assert_close(s, &nums(s, &s.params[1..]), &[plan.approach]);
