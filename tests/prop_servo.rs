@@ -82,6 +82,8 @@ struct SceneSpec {
 }
 
 const WALL_THICKNESS: f64 = 0.5;
+/// Half the side of the square wall of the crossing test, mm.
+const WALL_HALF: f64 = 150.0;
 
 fn mesh_of(shape: &Shape) -> Mesh {
     match *shape {
@@ -437,11 +439,11 @@ fn the_proxy_never_crosses_a_half_millimetre_wall() {
 
 fn check_crossing(c: Crossing) -> Result<(), TestCaseError> {
     {
-        // A 200 × 200 × 0.5 mm wall, centred 150 mm above the table, any orientation.
+        // A 300 × 300 × 0.5 mm wall, centred 250 mm above the table, any orientation.
         let spec = SceneSpec {
-            shape: Shape::Wall { half: 100.0 },
+            shape: Shape::Wall { half: WALL_HALF },
             rotation: c.rotation,
-            translation: [0.0, 0.0, 150.0],
+            translation: [0.0, 0.0, 250.0],
             stylus: c.stylus,
             head_a: c.head_a,
             head_b: c.head_b,
@@ -457,6 +459,15 @@ fn check_crossing(c: Crossing) -> Result<(), TestCaseError> {
         // Travel until `depth` beyond the far face (along the normal).
         let travel = (2.0 * half_t + 2.0 * r + c.gap + c.depth) / c.tilt.cos();
         let end = start + into * travel;
+        // The whole path stays over the face, well inside the edges (round an edge the
+        // ball may rightly come closer to the mid-plane).
+        let margin = WALL_HALF - r - 5.0;
+        prop_assert!(
+            [start, end]
+                .iter()
+                .all(|p| p.x.abs() < margin && p.y.abs() < margin),
+            "test set-up: the path {start:?} → {end:?} leaves the face"
+        );
         let (a, b) = (scene.part_pose * start, scene.part_pose * end);
         let ticks = ((travel / c.speed) * 1000.0).ceil().max(1.0) as u32;
         let v = (b - a) * (1000.0 / f64::from(ticks));
