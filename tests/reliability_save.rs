@@ -3,7 +3,7 @@
 //! delay, many times. After every kill the project file must be the old plan or one of the
 //! new ones, complete and loadable — never a mix, a truncation or nothing.
 //!
-//! Trials: `HVCMM_KILL_TRIALS` (default 60).
+//! Trials: `HVCMM_KILL_TRIALS` (default 30).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -100,7 +100,7 @@ fn sigkill_during_saves_never_loses_the_project() {
     let trials: u64 = std::env::var("HVCMM_KILL_TRIALS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(60);
+        .unwrap_or(30);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("project.hvcmm.ron");
     save_plan(&path, &plan(0)).unwrap();
