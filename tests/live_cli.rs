@@ -65,7 +65,12 @@ fn device_check_scripted_prints_the_json_shape() {
     assert!((900.0..=1100.0).contains(&p50), "period p50 {p50} µs");
     // the demo presses the high step's top within the first 1.5 s
     let f = v["max_force_n"].as_f64().unwrap();
-    assert!(f > 0.0 && f <= 3.3, "max force {f}");
+    assert!(f <= 3.3, "max force {f}");
+    // On a loaded machine a late period (> 2 ms) legitimately cuts the force; only a
+    // clean run must have felt the press.
+    if v["overruns"].as_u64() == Some(0) {
+        assert!(f > 0.0, "max force {f} with no overrun");
+    }
     assert!(
         err.contains("hvcmm servo (scripted):"),
         "the priority is logged: {err}"

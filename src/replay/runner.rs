@@ -17,6 +17,9 @@ use crate::plan::capture::ClickOutcome;
 use crate::plan::scene::{build_scene, SceneSpec};
 use crate::plan::Plan;
 
+/// The longest replay, in servo ticks (one hour at 1 kHz): the trace is kept in memory.
+pub const MAX_REPLAY_TICKS: u64 = 3_600_000;
+
 /// A loaded part, posed machine and probe, an empty plan and the scene built from them.
 pub struct Session {
     pub loaded_warnings: Vec<String>,
@@ -67,6 +70,14 @@ pub fn prepare(script: &Script, script_path: &Path) -> Result<Session> {
 /// cannot be carried out (a segment or MP that does not exist, ...) is an error naming
 /// its step.
 pub fn replay(script: &Script, script_path: &Path) -> Result<(Plan, Trace, ReplayReport)> {
+    let ticks = super::trajectory::sample_count(script);
+    if ticks > MAX_REPLAY_TICKS {
+        anyhow::bail!(
+            "{}: the script runs {ticks} ticks ({:.1} h at 1 kHz); a replay is limited to {MAX_REPLAY_TICKS} ticks (one hour)",
+            script_path.display(),
+            ticks as f64 / 3.6e6
+        );
+    }
     let Session {
         loaded_warnings,
         mut scene,
