@@ -4,6 +4,7 @@
 
 pub use parry3d_f64::na;
 
+pub mod bench;
 pub mod device;
 pub mod dmis;
 pub mod geometry;

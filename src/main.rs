@@ -35,6 +35,42 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Time the servo's queries against a part (issue 6's shapes); prints JSON.
+    Bench {
+        part: PathBuf,
+        /// Tip-centre positions at 1 kHz, header `x,y,z`.
+        #[arg(long)]
+        points: PathBuf,
+        /// Shaft sweeps, header `x0,y0,z0,x1,y1,z1`.
+        #[arg(long)]
+        segments: Option<PathBuf>,
+        /// Also write the JSON here.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        #[arg(long, default_value = "mm")]
+        units: Units,
+    },
+    /// Write points.csv (a sliding 1 kHz trajectory) and segments.csv for `hvcmm bench`.
+    BenchInputs {
+        part: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long, default_value_t = 20_000)]
+        points: usize,
+        #[arg(long, default_value_t = 100)]
+        segments: usize,
+        #[arg(long, default_value = "mm")]
+        units: Units,
+    },
+    /// Write the standard benchmark parts (binary STL) and their inputs into a folder.
+    BenchParts {
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long, default_value_t = 20_000)]
+        points: usize,
+        #[arg(long, default_value_t = 100)]
+        segments: usize,
+    },
     /// Export a saved plan as a DMIS program.
     Export {
         plan: PathBuf,
@@ -67,6 +103,33 @@ fn run(cli: Cli) -> Result<()> {
             print_report(&report, &out);
             Ok(())
         }
+        Some(Command::Bench {
+            part,
+            points,
+            segments,
+            json,
+            units,
+        }) => hvcmm::bench::cli_bench(
+            hvcmm::bench::BenchConfig {
+                part,
+                points,
+                segments,
+                units,
+            },
+            json.as_deref(),
+        ),
+        Some(Command::BenchInputs {
+            part,
+            out,
+            points,
+            segments,
+            units,
+        }) => hvcmm::bench::cli_inputs(&part, units, &out, points, segments),
+        Some(Command::BenchParts {
+            out,
+            points,
+            segments,
+        }) => hvcmm::bench::cli_parts(&out, points, segments),
         Some(Command::Export { plan, dmis }) => {
             let p = hvcmm::project::load_plan(&plan)?;
             let text = hvcmm::dmis::write_program(&p);

@@ -58,6 +58,18 @@ impl BvhNode {
         d2
     }
 
+    /// Squared distance between the node's box and the box `[lo, hi]` (0 where they
+    /// overlap): a lower bound on the distance from anything in one to anything in the other.
+    #[inline]
+    pub fn box_distance_squared(&self, lo: &[f64; 3], hi: &[f64; 3]) -> f64 {
+        let mut d2 = 0.0;
+        for i in 0..3 {
+            let e = (lo[i] - self.max[i]).max(self.min[i] - hi[i]).max(0.0);
+            d2 += e * e;
+        }
+        d2
+    }
+
     /// Whether the node's box overlaps the box `[lo, hi]`.
     #[inline]
     pub fn overlaps(&self, lo: &[f64; 3], hi: &[f64; 3]) -> bool {

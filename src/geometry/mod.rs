@@ -11,6 +11,7 @@ pub mod pose;
 pub mod query;
 pub mod shapes;
 pub mod stl;
+pub mod stl_write;
 pub mod units;
 
 pub use mesh::{Aabb, Mesh};

@@ -37,6 +37,19 @@ impl Part {
     /// Ties go to the lowest triangle index, so the answer is the same on every call and
     /// the same as a brute-force loop's. Allocation-free.
     pub fn closest_point(&self, p: &Point, max_distance: f64) -> Option<ClosestPoint> {
+        self.closest_point_hinted(p, max_distance, None)
+    }
+
+    /// [`Part::closest_point`] warm-started from `hint`, a triangle believed to be near
+    /// `p` (typically the previous answer along a trajectory): its distance bounds the
+    /// search from the start, so far fewer nodes are visited. Same answer as without the
+    /// hint. Allocation-free.
+    pub fn closest_point_hinted(
+        &self,
+        p: &Point,
+        max_distance: f64,
+        hint: Option<u32>,
+    ) -> Option<ClosestPoint> {
         if !super::non_negative(max_distance) || !p.coords.iter().all(|c| c.is_finite()) {
             return None;
         }
@@ -44,6 +57,19 @@ impl Part {
         let root = nodes.first()?;
         let mut best_d2 = max_distance * max_distance;
         let mut best: Option<ClosestPoint> = None;
+        if let Some(tri) = hint.filter(|&h| (h as usize) < self.triangle_count()) {
+            let (q, feature) = closest_point_on_triangle(p, &self.corners(tri));
+            let d2 = (p - q).norm_squared();
+            if d2 <= best_d2 {
+                best_d2 = d2;
+                best = Some(ClosestPoint {
+                    triangle: tri,
+                    point: q,
+                    distance: d2.sqrt(),
+                    feature,
+                });
+            }
+        }
         let mut stack = [(0u32, 0.0f64); TRAVERSAL_STACK];
         stack[0] = (0, root.distance_squared(p));
         let mut sp = 1;

@@ -5,11 +5,13 @@
 
 pub mod closest_point;
 pub mod overlap;
+pub mod segment_distance;
 pub mod sphere_cast;
 pub mod swept;
 pub mod triangle;
 
 pub use closest_point::{ClosestPoint, Feature};
+pub use segment_distance::SegmentNearest;
 pub use sphere_cast::{SphereHit, CONTACT_SLACK, TANGENT_TOLERANCE};
 
 /// `x ≥ 0` (false for NaN): the check every query makes on its radius / bound.
@@ -22,6 +24,8 @@ fn non_negative(x: f64) -> bool {
 mod test_support;
 #[cfg(test)]
 mod tests_brute;
+#[cfg(test)]
+mod tests_coherent;
 #[cfg(test)]
 mod tests_parry;
 #[cfg(test)]

@@ -37,8 +37,14 @@ impl Part {
         let d = [d.x, d.y, d.z];
         let scale = a.coords.amax().max(b.coords.amax()) + radius;
         let margin = radius + 1e-12 * scale + f64::MIN_POSITIVE;
+        let lo = [a.x.min(b.x), a.y.min(b.y), a.z.min(b.z)];
+        let hi = [a.x.max(b.x), a.y.max(b.y), a.z.max(b.z)];
+        let margin2 = margin * margin;
         self.first_overlap(
-            |n| n.segment_entry(a, &d, margin, 1.0).is_some(),
+            |n| {
+                n.box_distance_squared(&lo, &hi) <= margin2
+                    && n.segment_entry(a, &d, margin, 1.0).is_some()
+            },
             |tri| segment_triangle_distance_squared(a, b, tri) <= r2,
         )
     }

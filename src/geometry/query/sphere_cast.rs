@@ -107,32 +107,43 @@ pub fn cast_sphere_triangle(
         }
         return None;
     }
-    let mut best: Option<TriangleHit> = None;
-    // A touch counts only while approaching: `motion · normal` is the rate of change of
-    // the distance, so this drops grazing touches (e.g. sliding at exactly r across an
-    // edge shared by two coplanar triangles). By convexity a dropped graze lets the
-    // sphere sink at most `TANGENT_TOLERANCE · |motion|`.
+    // The centre moves at most |motion|·t_max: a triangle farther than that plus r from
+    // the start cannot be reached.
+    let reach = (radius + motion.norm() * t_max) * (1.0 + 1e-12) + CONTACT_SLACK;
+    if w2 > reach * reach {
+        return None;
+    }
     let approach = -TANGENT_TOLERANCE * motion.norm();
-    let mut consider = |t: f64, point: Point, normal: Vector| {
-        if t <= t_max && motion.dot(&normal) < approach && best.is_none_or(|b| t < b.t) {
-            best = Some(TriangleHit { t, point, normal });
-        }
-    };
-
     // Face: the plane offset by r towards the start side, contact inside the triangle.
+    // Every point of the triangle lies on its plane, which the sphere touches no later
+    // than the face contact: when it is inside, no edge or corner is touched earlier.
     let ns = if h0 >= 0.0 { n } else { -n };
     let h = h0.abs();
     let speed = -motion.dot(&ns);
-    if h > radius && speed > 0.0 {
+    if h > radius && speed > 0.0 && motion.dot(&ns) < approach {
         let t = (h - radius) / speed;
         if t <= t_max {
             let c = start + motion * t;
             let x = c - ns * radius;
             if inside_prism(&x, tri, &n_raw) {
-                consider(t, x, ns);
+                return Some(TriangleHit {
+                    t,
+                    point: x,
+                    normal: ns,
+                });
             }
         }
     }
+    let mut best: Option<TriangleHit> = None;
+    // A touch counts only while approaching: `motion · normal` is the rate of change of
+    // the distance, so this drops grazing touches (e.g. sliding at exactly r across an
+    // edge shared by two coplanar triangles). By convexity a dropped graze lets the
+    // sphere sink at most `TANGENT_TOLERANCE · |motion|`.
+    let mut consider = |t: f64, point: Point, normal: Vector| {
+        if t <= t_max && motion.dot(&normal) < approach && best.is_none_or(|b| t < b.t) {
+            best = Some(TriangleHit { t, point, normal });
+        }
+    };
 
     // Edges: ray against the infinite cylinder, contact within the edge.
     let graze = CONTACT_SLACK * (2.0 * radius - CONTACT_SLACK);
@@ -225,11 +236,23 @@ impl Part {
         let scale = start.coords.amax() + motion.amax() + radius;
         let margin = radius + 1e-12 * scale + f64::MIN_POSITIVE;
         let d = [motion.x, motion.y, motion.z];
+        // Rounded pruning too: a node farther than the margin from the motion's box is out
+        // of reach (the slab test alone keeps the grown box's corners).
+        let end = start + motion;
+        let seg_lo = [start.x.min(end.x), start.y.min(end.y), start.z.min(end.z)];
+        let seg_hi = [start.x.max(end.x), start.y.max(end.y), start.z.max(end.z)];
+        let margin2 = margin * margin;
+        let reachable = |n: &crate::geometry::bvh::BvhNode, t_max: f64| {
+            if n.box_distance_squared(&seg_lo, &seg_hi) > margin2 {
+                return None;
+            }
+            n.segment_entry(start, &d, margin, t_max)
+        };
         let mut best: Option<SphereHit> = None;
         let mut best_t = 1.0;
         let mut stack = [(0u32, 0.0f64); TRAVERSAL_STACK];
         let mut sp = 0;
-        if let Some(t) = root.segment_entry(start, &d, margin, best_t) {
+        if let Some(t) = reachable(root, best_t) {
             stack[0] = (0, t);
             sp = 1;
         }
@@ -264,8 +287,8 @@ impl Part {
                 continue;
             }
             let (l, r) = (node.first, node.first + 1);
-            let tl = nodes[l as usize].segment_entry(start, &d, margin, best_t);
-            let tr = nodes[r as usize].segment_entry(start, &d, margin, best_t);
+            let tl = reachable(&nodes[l as usize], best_t);
+            let tr = reachable(&nodes[r as usize], best_t);
             let (near, far) = match (tl, tr) {
                 (Some(a), Some(b)) if b < a => (Some((r, b)), Some((l, a))),
                 _ => (tl.map(|t| (l, t)), tr.map(|t| (r, t))),

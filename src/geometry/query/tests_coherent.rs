@@ -1,0 +1,106 @@
+//! The warm-started queries (hinted closest point, segment distance) against brute force,
+//! on random points and along coherent trajectories with hints from the previous answer.
+
+use super::test_support::*;
+use super::triangle::segment_triangle_distance_squared;
+use crate::geometry::part::Part;
+use crate::geometry::Mesh;
+use crate::math::Point;
+
+fn meshes() -> Vec<(&'static str, Mesh)> {
+    let mut rng = Rng::new(41);
+    vec![
+        ("soup", triangle_soup(&mut rng, 300)),
+        ("sphere", bumpy_sphere(&mut rng, 16, 22)),
+        (
+            "grid_box",
+            grid_box(Point::new(-6.0, -4.0, -1.0), Point::new(6.0, 4.0, 1.5), 6),
+        ),
+    ]
+}
+
+/// Lexicographic minimum of (squared distance, index) over all triangles.
+fn brute_segment(part: &Part, a: &Point, b: &Point, max: f64) -> Option<(u32, f64)> {
+    let mut best: Option<(u32, f64)> = None;
+    for i in 0..part.triangle_count() {
+        let d2 = segment_triangle_distance_squared(a, b, &part.mesh().triangle(i));
+        if d2 <= max * max && best.is_none_or(|(_, b)| d2 < b) {
+            best = Some((i as u32, d2));
+        }
+    }
+    best
+}
+
+#[test]
+fn segment_distance_matches_brute_force_with_and_without_hints() {
+    let mut found = 0;
+    for (name, mesh) in meshes() {
+        let part = Part::new(mesh);
+        let mut rng = Rng::new(8);
+        let mut hint = None;
+        let mut a = rng.point(12.0);
+        for i in 0..300 {
+            // alternate random jumps with small coherent moves
+            a = if i % 3 == 0 {
+                rng.point(14.0)
+            } else {
+                a + rng.direction() * 0.3
+            };
+            let b = a + rng.direction() * rng.range(0.0, 10.0);
+            let max = [f64::INFINITY, 1.0, 3.0][i % 3];
+            let want = brute_segment(&part, &a, &b, max);
+            for h in [None, hint, Some((i * 7 % part.triangle_count()) as u32)] {
+                let got = part.segment_distance_hinted(&a, &b, max, h);
+                match (got, want) {
+                    (None, None) => {}
+                    (Some(g), Some((t, d2))) => {
+                        assert_eq!(g.triangle, t, "{name} {a} {b} hint {h:?}");
+                        assert!((g.distance - d2.sqrt()).abs() <= 1e-12, "{name}");
+                    }
+                    (g, w) => panic!("{name} {a} {b} max {max}: {g:?} vs {w:?}"),
+                }
+            }
+            if let Some(g) = part.segment_distance(&a, &b, max) {
+                hint = Some(g.triangle);
+                found += 1;
+            }
+        }
+    }
+    assert!(found > 300, "{found}");
+    let part = Part::new(Mesh::default());
+    assert!(part
+        .segment_distance(&Point::origin(), &Point::new(1.0, 0.0, 0.0), f64::INFINITY)
+        .is_none());
+}
+
+#[test]
+fn hinted_closest_point_matches_brute_force_along_a_trajectory() {
+    for (name, mesh) in meshes() {
+        let part = Part::new(mesh);
+        let mut rng = Rng::new(19);
+        let mut p = rng.point(8.0);
+        let mut hint = None;
+        for i in 0..600 {
+            p += rng.direction() * 0.2;
+            if i % 50 == 0 {
+                p = rng.point(12.0);
+            }
+            let max = [f64::INFINITY, 2.0][i % 2];
+            let want = brute_closest(&part, &p, max);
+            for h in [hint, Some(0), Some(u32::MAX)] {
+                let got = part.closest_point_hinted(&p, max, h);
+                match (got, want) {
+                    (None, None) => {}
+                    (Some(g), Some(w)) => {
+                        assert_eq!(g.triangle, w.triangle, "{name} {p} hint {h:?}");
+                        assert_eq!(g.feature, w.feature);
+                        assert!((g.distance - w.distance).abs() <= 1e-12);
+                        assert!((g.point - w.point).norm() <= 1e-12);
+                    }
+                    (g, w) => panic!("{name} {p} max {max}: {g:?} vs {w:?}"),
+                }
+            }
+            hint = part.closest_point(&p, f64::INFINITY).map(|c| c.triangle);
+        }
+    }
+}
