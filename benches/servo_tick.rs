@@ -1,111 +1,74 @@
-//! One servo tick on a ≥ 500k-triangle freeform part, the tip sliding on and near the
-//! surface. Criterion measures the mean; the per-tick median and p99 (what the servo
-//! budget is about) are printed from a separate timed pass.
+//! The full servo tick (tip proxy sweep, contact, whole-assembly check, magnets) along a
+//! sliding 1 kHz trajectory, on the benchmark parts: the freeform solid at ~10k, ~100k and
+//! ~1M triangles and the subdivided turbine blade (~796k). Criterion measures the mean; the
+//! per-tick median and p99 (what the servo budget is about) are printed from a separate
+//! timed pass over the whole trajectory.
 //!
-//! `cargo bench --bench servo_tick`
+//! `cargo bench --bench servo_tick -- --warm-up-time 1 --measurement-time 5`
 
 use std::hint::black_box;
 use std::sync::Arc;
 use std::time::Instant;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hvcmm::device::DeviceSample;
+use hvcmm::bench::stats::Timing;
+use hvcmm::bench::{bench_scene, inputs, parts, samples_along};
 use hvcmm::geometry::part::Part;
-use hvcmm::geometry::shapes::bumpy_sphere;
-use hvcmm::haptics::{HapticScene, Servo};
-use hvcmm::machine::{AssemblyTemplate, Catalog, HeadAngles};
-use hvcmm::math::{Isometry, Point, Vector};
-
-const CENTER: Point = Point::new(0.0, 0.0, 120.0);
-const RADIUS: f64 = 100.0;
-
-fn scene() -> HapticScene {
-    let mesh = bumpy_sphere(CENTER, RADIUS, 0.04, 800, 376);
-    assert!(mesh.triangles.len() >= 500_000);
-    let catalog = Catalog::bundled();
-    let machine = catalog.machine(None).expect("machine");
-    let assembly = AssemblyTemplate::new(
-        &catalog.default_assembly(),
-        HeadAngles::new(0.0, 0.0).expect("head"),
-        &machine,
-    );
-    let built = Instant::now();
-    let part = Arc::new(Part::new(mesh));
-    eprintln!(
-        "part: {} triangles, BVH built in {:.3} s",
-        part.triangle_count(),
-        built.elapsed().as_secs_f64()
-    );
-    HapticScene::new(part, Isometry::identity(), 0.0, assembly)
-}
-
-/// A 20 s trajectory over the upper half: sliding 0.3 mm into the surface, lifting off
-/// and coming back, at 20–120 mm/s.
-fn trajectory(r: f64) -> Vec<DeviceSample> {
-    let mut out = Vec::with_capacity(20_000);
-    let mut prev = None;
-    for k in 0..20_000 {
-        let t = k as f64 / 1000.0;
-        let theta = 0.15 + 1.0 * (0.5 + 0.5 * (t * 0.31).sin());
-        let phi = t * 0.9;
-        let dir = Vector::new(
-            theta.sin() * phi.cos(),
-            theta.sin() * phi.sin(),
-            theta.cos(),
-        );
-        let lift = if (t * 0.5).sin() > 0.7 { 4.0 } else { -0.3 };
-        let p = CENTER
-            + dir * (RADIUS * (1.0 + 0.04 * (5.0 * theta).sin() * (4.0 * phi).cos()) + r + lift);
-        let v = prev.map_or(Vector::zeros(), |q: Point| (p - q) * 1000.0);
-        prev = Some(p);
-        out.push(DeviceSample {
-            t,
-            position: p,
-            velocity: v,
-            buttons: 0,
-        });
-    }
-    out
-}
-
-fn percentiles(scene: &HapticScene, samples: &[DeviceSample]) {
-    let mut servo = Servo::new();
-    let mut times = Vec::with_capacity(samples.len() * 3);
-    let mut contacts = 0usize;
-    for _ in 0..3 {
-        for s in samples {
-            let t0 = Instant::now();
-            let out = servo.tick(scene, s);
-            times.push(t0.elapsed().as_nanos() as f64 / 1000.0);
-            contacts += usize::from(!matches!(out.contact, hvcmm::haptics::Contact::None));
-            black_box(out);
-        }
-    }
-    times.sort_by(f64::total_cmp);
-    let q = |f: f64| times[((times.len() - 1) as f64 * f) as usize];
-    eprintln!(
-        "servo tick over {} ticks ({} in contact): median {:.2} µs, p99 {:.2} µs, max {:.2} µs",
-        times.len(),
-        contacts,
-        q(0.5),
-        q(0.99),
-        q(1.0)
-    );
-}
+use hvcmm::haptics::{Contact, Servo};
+use hvcmm::math::{Point, Vector};
 
 fn bench(c: &mut Criterion) {
-    let scene = scene();
-    let samples = trajectory(scene.assembly.tip_radius());
-    percentiles(&scene, &samples);
-    let mut servo = Servo::new();
-    let mut i = 0usize;
-    c.bench_function("servo_tick_600k", |b| {
-        b.iter(|| {
-            let s = &samples[i % samples.len()];
-            i += 1;
-            black_box(servo.tick(&scene, s))
-        })
-    });
+    let mut group = c.benchmark_group("servo_tick");
+    for (name, mesh) in parts::standard().expect("benchmark parts") {
+        let built = Instant::now();
+        let part = Arc::new(Part::new(mesh));
+        eprintln!(
+            "{name}: {} triangles, Part::new {:.3} s",
+            part.triangle_count(),
+            built.elapsed().as_secs_f64()
+        );
+        let mut scene = bench_scene(part.clone()).expect("scene");
+        let points = inputs::sliding_trajectory(&part, scene.assembly.tip_radius(), 20_000);
+        // A few magnets along the way, as while planning.
+        scene.magnetic_points = points.iter().step_by(4000).copied().collect();
+        scene.magnetic_lines = points
+            .windows(2)
+            .step_by(5000)
+            .map(|w| {
+                (
+                    w[0],
+                    w[0] + (w[1] - w[0]) * 50.0 + Vector::new(0.0, 0.0, 1.0),
+                )
+            })
+            .collect::<Vec<(Point, Point)>>();
+        let samples = samples_along(&points);
+        let mut servo = Servo::new();
+        let mut ns = Vec::with_capacity(samples.len() * 2);
+        let mut contacts = 0usize;
+        for _ in 0..2 {
+            for s in &samples {
+                let t0 = Instant::now();
+                let out = black_box(servo.tick(&scene, s));
+                ns.push(t0.elapsed().as_nanos() as u64);
+                contacts += usize::from(!matches!(out.contact, Contact::None));
+            }
+        }
+        let t = Timing::from_nanos(ns);
+        eprintln!(
+            "{name}: tick over {} ticks ({contacts} in contact): median {:.2} µs, p99 {:.2} µs",
+            t.n, t.median_us, t.p99_us
+        );
+        let mut servo = Servo::new();
+        let mut i = 0usize;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let s = &samples[i % samples.len()];
+                i += 1;
+                black_box(servo.tick(&scene, s))
+            })
+        });
+    }
+    group.finish();
 }
 
 criterion_group!(benches, bench);

@@ -46,24 +46,32 @@ pub fn check_segment(
 ) -> Option<SweptCollision> {
     let a = scene.part_pose * from;
     let b = scene.part_pose * to;
-    let first = first_colliding_component(scene, &a, &b, kind)?;
     // Bisection on the end of the swept interval: [a, a + s (b − a)] collides for s = hi.
+    // Every later interval lies inside [a, a + hi (b − a)], so a component found clear
+    // over it stays clear: when component k is the first to collide, those before k are
+    // dropped from the search.
+    let (k, first) = first_colliding_component(scene, &a, &b, kind, 0)?;
+    let mut skip = k;
     let len = (b - a).norm();
     let (mut lo, mut hi) = (0.0, 1.0);
-    if first_colliding_component(scene, &a, &a, kind).is_some() {
+    if let Some((k, _)) = first_colliding_component(scene, &a, &a, kind, skip) {
         hi = 0.0;
+        skip = k;
     } else {
         while (hi - lo) * len > CONTACT_PRECISION {
             let mid = 0.5 * (lo + hi);
-            if first_colliding_component(scene, &a, &(a + (b - a) * mid), kind).is_some() {
-                hi = mid;
-            } else {
-                lo = mid;
+            match first_colliding_component(scene, &a, &(a + (b - a) * mid), kind, skip) {
+                Some((k, _)) => {
+                    hi = mid;
+                    skip = k;
+                }
+                None => lo = mid,
             }
         }
     }
     let at = a + (b - a) * hi;
-    let (component, obstacle) = first_colliding_component(scene, &a, &at, kind).unwrap_or(first);
+    let (component, obstacle) =
+        first_colliding_component(scene, &a, &at, kind, skip).map_or(first, |(_, c)| c);
     Some(SweptCollision {
         t: hi,
         tip_center: scene.part_pose_inv * at,
@@ -76,33 +84,47 @@ pub fn check_segment(
 pub fn segment_clear(scene: &HapticScene, from: &Point, to: &Point, kind: SegmentKind) -> bool {
     let a = scene.part_pose * from;
     let b = scene.part_pose * to;
-    first_colliding_component(scene, &a, &b, kind).is_none()
+    first_colliding_component(scene, &a, &b, kind, 0).is_none()
 }
 
-/// The first component (tip first, then up the chain) whose swept volume from tip centre
-/// `a` to `b` (machine frame) touches the part or the table.
+/// The first component (tip first, then up the chain), from index `skip` on, whose swept
+/// volume from tip centre `a` to `b` (machine frame) touches the part or the table: its
+/// index, the component and what it touches.
 fn first_colliding_component(
     scene: &HapticScene,
     a: &Point,
     b: &Point,
     kind: SegmentKind,
-) -> Option<(Component, Obstacle)> {
+    skip: usize,
+) -> Option<(usize, (Component, Obstacle))> {
     let motion = b - a;
     let posed = scene.assembly.posed_at(a);
-    for c in posed.components() {
-        let shrink = if c.component == Component::Tip && kind == SegmentKind::Approach {
-            APPROACH_END_TOLERANCE
-        } else {
-            0.0
-        };
-        if swept_lowest_z(c, &motion) + shrink < scene.table_top_z {
-            return Some((c.component, Obstacle::Table));
-        }
-        if swept_hits_part(&scene.part, &scene.part_pose_inv, c, &motion, shrink) {
-            return Some((c.component, Obstacle::Part));
-        }
+    posed
+        .components()
+        .iter()
+        .enumerate()
+        .skip(skip)
+        .find_map(|(i, c)| {
+            component_collides(scene, c, &motion, kind).map(|o| (i, (c.component, o)))
+        })
+}
+
+/// What the component's sweep by `motion` touches, the table first.
+fn component_collides(
+    scene: &HapticScene,
+    c: &PosedComponent,
+    motion: &Vector,
+    kind: SegmentKind,
+) -> Option<Obstacle> {
+    let shrink = if c.component == Component::Tip && kind == SegmentKind::Approach {
+        APPROACH_END_TOLERANCE
+    } else {
+        0.0
+    };
+    if swept_lowest_z(c, motion) + shrink < scene.table_top_z {
+        return Some(Obstacle::Table);
     }
-    None
+    swept_hits_part(&scene.part, &scene.part_pose_inv, c, motion, shrink).then_some(Obstacle::Part)
 }
 
 fn swept_lowest_z(c: &PosedComponent, motion: &Vector) -> f64 {

@@ -34,9 +34,30 @@ impl Part {
         }
         let r2 = radius * radius;
         let halves = [[quad[0], quad[1], quad[2]], [quad[0], quad[2], quad[3]]];
+        let sat = QuadSat::new(&quad, &(q - p), motion, radius);
+        let quad = Parallelogram::new(p, &(q - p), motion);
         self.first_overlap(
-            |n| n.overlaps(&lo, &hi),
+            |n| n.overlaps(&lo, &hi) && sat.box_may_touch(&n.min, &n.max),
             |tri| {
+                let (tlo, thi) = triangle_box(tri);
+                if !sat.box_may_touch(&tlo, &thi) {
+                    return false;
+                }
+                // Cheap bounds first: a corner within r is a hit; corners all farther than
+                // r plus the longest edge cannot bring any point of the triangle within r.
+                let dv2 = tri
+                    .iter()
+                    .map(|v| quad.distance_squared(v))
+                    .fold(f64::INFINITY, f64::min);
+                if dv2 <= r2 {
+                    return true;
+                }
+                let longest = (0..3)
+                    .map(|k| (tri[(k + 1) % 3] - tri[k]).norm())
+                    .fold(0.0, f64::max);
+                if dv2.sqrt() - longest > radius * (1.0 + 1e-9) + 1e-9 {
+                    return false;
+                }
                 halves
                     .iter()
                     .any(|h| triangle_triangle_distance_squared(h, tri) <= r2)
@@ -77,6 +98,150 @@ impl Part {
             },
         )
     }
+}
+
+/// Separating-axis pruning for "a box comes within `r` of a parallelogram": the box grown
+/// by `r` on every side (which contains everything within `r` of it) against the
+/// parallelogram, on the axes beyond the three box axes: the parallelogram's normal and
+/// the crosses of its two edge directions with the box axes. Conservative: it may keep a
+/// box that is out of reach, never drops one within reach.
+struct QuadSat {
+    axes: [[f64; 3]; 7],
+    /// Projection interval of the parallelogram on each axis, widened for rounding.
+    ranges: [(f64, f64); 7],
+    len: usize,
+    r: f64,
+}
+
+impl QuadSat {
+    fn new(quad: &[Point; 4], edge: &Vector, motion: &Vector, r: f64) -> QuadSat {
+        let mut sat = QuadSat {
+            axes: [[0.0; 3]; 7],
+            ranges: [(0.0, 0.0); 7],
+            len: 0,
+            r,
+        };
+        let mut candidates = [Vector::zeros(); 7];
+        candidates[0] = edge.cross(motion);
+        for (i, e) in [Vector::x(), Vector::y(), Vector::z()].iter().enumerate() {
+            candidates[1 + i] = e.cross(edge);
+            candidates[4 + i] = e.cross(motion);
+        }
+        let scale = quad.iter().map(|c| c.coords.amax()).fold(r, f64::max);
+        for a in candidates {
+            let Some(a) = a.try_normalize(1e-9 * (edge.norm() + motion.norm())) else {
+                continue;
+            };
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for c in quad {
+                let s = a.dot(&c.coords);
+                lo = lo.min(s);
+                hi = hi.max(s);
+            }
+            let eps = 1e-9 * scale;
+            sat.axes[sat.len] = [a.x, a.y, a.z];
+            sat.ranges[sat.len] = (lo - eps, hi + eps);
+            sat.len += 1;
+        }
+        sat
+    }
+
+    #[inline]
+    fn box_may_touch(&self, lo: &[f64; 3], hi: &[f64; 3]) -> bool {
+        let c = [
+            0.5 * (lo[0] + hi[0]),
+            0.5 * (lo[1] + hi[1]),
+            0.5 * (lo[2] + hi[2]),
+        ];
+        let h = [
+            0.5 * (hi[0] - lo[0]) + self.r,
+            0.5 * (hi[1] - lo[1]) + self.r,
+            0.5 * (hi[2] - lo[2]) + self.r,
+        ];
+        for k in 0..self.len {
+            let a = &self.axes[k];
+            let mid = a[0] * c[0] + a[1] * c[1] + a[2] * c[2];
+            let ext = a[0].abs() * h[0] + a[1].abs() * h[1] + a[2].abs() * h[2];
+            let (qlo, qhi) = self.ranges[k];
+            if mid - ext > qhi || mid + ext < qlo {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// The parallelogram `o + s·u + t·v`, `s, t ∈ [0, 1]`, for exact point distances.
+struct Parallelogram {
+    o: Point,
+    u: Vector,
+    v: Vector,
+    /// Inverse Gram matrix entries (`None` for a degenerate parallelogram) and unit normal.
+    inv: Option<([f64; 3], Vector)>,
+}
+
+impl Parallelogram {
+    fn new(o: &Point, u: &Vector, v: &Vector) -> Parallelogram {
+        let (uu, uv, vv) = (u.dot(u), u.dot(v), v.dot(v));
+        let det = uu * vv - uv * uv;
+        let n = u.cross(v);
+        let inv = (det > 1e-18 * (uu * vv).max(f64::MIN_POSITIVE))
+            .then(|| n.try_normalize(0.0))
+            .flatten()
+            .map(|n| ([vv / det, -uv / det, uu / det], n));
+        Parallelogram {
+            o: *o,
+            u: *u,
+            v: *v,
+            inv,
+        }
+    }
+
+    /// Squared distance from `x` to the parallelogram.
+    fn distance_squared(&self, x: &Point) -> f64 {
+        let w = x - self.o;
+        if let Some((g, n)) = &self.inv {
+            let (wu, wv) = (w.dot(&self.u), w.dot(&self.v));
+            let s = g[0] * wu + g[1] * wv;
+            let t = g[1] * wu + g[2] * wv;
+            if (0.0..=1.0).contains(&s) && (0.0..=1.0).contains(&t) {
+                let h = w.dot(n);
+                return h * h;
+            }
+        }
+        let corners = [
+            self.o,
+            self.o + self.u,
+            self.o + self.u + self.v,
+            self.o + self.v,
+        ];
+        (0..4)
+            .map(|k| point_segment_distance_squared(x, &corners[k], &corners[(k + 1) % 4]))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+fn point_segment_distance_squared(x: &Point, a: &Point, b: &Point) -> f64 {
+    let d = b - a;
+    let dd = d.norm_squared();
+    let t = if dd > 0.0 {
+        ((x - a).dot(&d) / dd).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (x - (a + d * t)).norm_squared()
+}
+
+/// Bounding box of a triangle.
+#[inline]
+fn triangle_box(tri: &[Point; 3]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [0.0; 3];
+    let mut hi = [0.0; 3];
+    for i in 0..3 {
+        lo[i] = tri[0][i].min(tri[1][i]).min(tri[2][i]);
+        hi[i] = tri[0][i].max(tri[1][i]).max(tri[2][i]);
+    }
+    (lo, hi)
 }
 
 fn finite(vs: &[Vector]) -> bool {

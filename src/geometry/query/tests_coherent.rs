@@ -104,3 +104,31 @@ fn hinted_closest_point_matches_brute_force_along_a_trajectory() {
         }
     }
 }
+
+#[test]
+fn swept_capsule_pruning_matches_brute_force() {
+    use super::swept::triangle_triangle_distance_squared;
+    let mut hits = [0usize; 2];
+    for (name, mesh) in meshes() {
+        let part = Part::new(mesh);
+        let mut rng = Rng::new(77);
+        for _ in 0..300 {
+            let p = rng.point(13.0);
+            let q = p + rng.direction() * rng.range(0.0, 9.0);
+            let d = rng.direction() * rng.range(0.0, 12.0);
+            let r = rng.range(0.0, 2.0);
+            let quad = [p, q, q + d, p + d];
+            let halves = [[quad[0], quad[1], quad[2]], [quad[0], quad[2], quad[3]]];
+            let brute = (0..part.triangle_count()).any(|i| {
+                let t = part.mesh().triangle(i);
+                halves
+                    .iter()
+                    .any(|h| triangle_triangle_distance_squared(h, &t) <= r * r)
+            });
+            let got = part.intersects_swept_capsule(&p, &q, &d, r);
+            assert_eq!(got.is_some(), brute, "{name} {p} {q} {d} {r}");
+            hits[usize::from(brute)] += 1;
+        }
+    }
+    assert!(hits[0] > 100 && hits[1] > 100, "{hits:?}");
+}
