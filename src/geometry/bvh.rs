@@ -19,13 +19,15 @@ pub const SAH_DEPTH_LIMIT: u32 = 24;
 pub const TRAVERSAL_STACK: usize = 64;
 const BINS: usize = 16;
 
-/// One node of the hierarchy: its box and either two children or a range of triangles.
+/// One node of the hierarchy (32 bytes): its box and either two children or a range of
+/// triangles. The box is stored in f32, rounded outwards from the exact f64 bounds, so it
+/// always encloses its triangles; the triangle tests themselves stay exact in f64.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BvhNode {
-    /// Box minimum corner.
-    pub min: [f64; 3],
-    /// Box maximum corner.
-    pub max: [f64; 3],
+    /// Box minimum corner (rounded down).
+    pub min: [f32; 3],
+    /// Box maximum corner (rounded up).
+    pub max: [f32; 3],
     /// Leaf: first index into [`Bvh::order`]. Interior: index of the left child (the
     /// right child is `first + 1`).
     pub first: u32,
@@ -33,7 +35,42 @@ pub struct BvhNode {
     pub count: u32,
 }
 
+/// The largest f32 not above `v` (−∞ stays −∞).
+#[inline]
+pub fn f32_down(v: f64) -> f32 {
+    let f = v as f32;
+    if f64::from(f) <= v {
+        f
+    } else {
+        next_toward_neg_inf(f)
+    }
+}
+
+/// The smallest f32 not below `v` (+∞ stays +∞).
+#[inline]
+pub fn f32_up(v: f64) -> f32 {
+    -f32_down(-v)
+}
+
+fn next_toward_neg_inf(f: f32) -> f32 {
+    if f == f32::INFINITY {
+        f32::MAX
+    } else if f == 0.0 {
+        -f32::from_bits(1)
+    } else if f > 0.0 {
+        f32::from_bits(f.to_bits() - 1)
+    } else {
+        f32::from_bits(f.to_bits() + 1)
+    }
+}
+
 impl BvhNode {
+    /// The box corners in f64 (exact conversions of the stored f32 corners).
+    #[inline]
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        (self.min.map(f64::from), self.max.map(f64::from))
+    }
+
     /// Whether this node is a leaf.
     #[inline]
     pub fn is_leaf(&self) -> bool {
@@ -46,10 +83,11 @@ impl BvhNode {
         let mut d2 = 0.0;
         for i in 0..3 {
             let v = p[i];
-            let e = if v < self.min[i] {
-                self.min[i] - v
-            } else if v > self.max[i] {
-                v - self.max[i]
+            let (lo, hi) = (f64::from(self.min[i]), f64::from(self.max[i]));
+            let e = if v < lo {
+                lo - v
+            } else if v > hi {
+                v - hi
             } else {
                 0.0
             };
@@ -64,7 +102,9 @@ impl BvhNode {
     pub fn box_distance_squared(&self, lo: &[f64; 3], hi: &[f64; 3]) -> f64 {
         let mut d2 = 0.0;
         for i in 0..3 {
-            let e = (lo[i] - self.max[i]).max(self.min[i] - hi[i]).max(0.0);
+            let e = (lo[i] - f64::from(self.max[i]))
+                .max(f64::from(self.min[i]) - hi[i])
+                .max(0.0);
             d2 += e * e;
         }
         d2
@@ -73,7 +113,7 @@ impl BvhNode {
     /// Whether the node's box overlaps the box `[lo, hi]`.
     #[inline]
     pub fn overlaps(&self, lo: &[f64; 3], hi: &[f64; 3]) -> bool {
-        (0..3).all(|i| self.min[i] <= hi[i] && self.max[i] >= lo[i])
+        (0..3).all(|i| f64::from(self.min[i]) <= hi[i] && f64::from(self.max[i]) >= lo[i])
     }
 
     /// Entry parameter of the segment `start + t·motion`, `t ∈ [0, t_max]`, into the node's
@@ -88,8 +128,8 @@ impl BvhNode {
     ) -> Option<f64> {
         let (mut t0, mut t1) = (0.0_f64, t_max);
         for i in 0..3 {
-            let lo = self.min[i] - margin;
-            let hi = self.max[i] + margin;
+            let lo = f64::from(self.min[i]) - margin;
+            let hi = f64::from(self.max[i]) + margin;
             let s = start[i];
             let d = motion[i];
             if d == 0.0 {
@@ -169,8 +209,8 @@ impl Bin {
 
     fn node(&self) -> BvhNode {
         BvhNode {
-            min: self.min,
-            max: self.max,
+            min: self.min.map(f32_down),
+            max: self.max.map(f32_up),
             first: 0,
             count: 0,
         }
@@ -411,9 +451,9 @@ mod tests {
         while let Some((ni, depth)) = stack.pop() {
             max_depth = max_depth.max(depth);
             let n = bvh.nodes()[ni];
-            let inside = |lo: &[f64; 3], hi: &[f64; 3]| {
-                (0..3).all(|k| n.min[k] <= lo[k] && n.max[k] >= hi[k])
-            };
+            let (nmin, nmax) = n.bounds();
+            let inside =
+                |lo: &[f64; 3], hi: &[f64; 3]| (0..3).all(|k| nmin[k] <= lo[k] && nmax[k] >= hi[k]);
             if n.is_leaf() {
                 assert!(n.count as usize <= MAX_LEAF_SIZE);
                 for &t in bvh.leaf_triangles(&n) {
@@ -426,7 +466,8 @@ mod tests {
             } else {
                 for c in [n.first as usize, n.first as usize + 1] {
                     let ch = bvh.nodes()[c];
-                    assert!(inside(&ch.min, &ch.max));
+                    let (cmin, cmax) = ch.bounds();
+                    assert!(inside(&cmin, &cmax));
                     stack.push((c, depth + 1));
                 }
             }
@@ -461,6 +502,21 @@ mod tests {
         check(&bvh, &one);
         assert_eq!(bvh.nodes().len(), 1);
         assert!(Bvh::build(&[]).nodes().is_empty());
+    }
+
+    #[test]
+    fn f32_rounding_goes_outwards() {
+        for v in [
+            0.1, -0.1, 1e-30, -1e-50, 0.0, 3.0, 1e300, -1e300, 123.456789,
+        ] {
+            assert!(
+                f64::from(f32_down(v)) <= v && f64::from(f32_up(v)) >= v,
+                "{v}"
+            );
+            assert!(f32_down(v) <= f32_up(v));
+        }
+        assert_eq!(f32_down(0.5), 0.5);
+        assert_eq!(f32_up(0.5), 0.5);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //!
 //! The queries themselves live in [`crate::geometry::query`].
 
-use super::bvh::Bvh;
+use super::bvh::{Bvh, BvhNode};
 use super::mesh::{Aabb, Mesh};
 use crate::math::{Point, Vector};
 
@@ -12,8 +12,16 @@ pub struct Part {
     mesh: Mesh,
     normals: Vec<Vector>,
     bvh: Bvh,
+    /// Triangle corners in BVH leaf order (`ordered[k]` is triangle `bvh.order()[k]`), so a
+    /// leaf's triangles are read from one contiguous run of memory.
+    ordered: Vec<[Point; 3]>,
     aabb: Aabb,
+    /// Unique per built part (clones share it): lets cached neighbourhoods tell parts apart.
+    id: u64,
 }
+
+/// Source of [`Part`] ids (0 is never used).
+static NEXT_PART_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
 impl Part {
     /// Builds the facet normals and the BVH. The mesh must satisfy [`Mesh`]'s invariants
@@ -32,6 +40,8 @@ impl Part {
             })
             .collect();
         let bvh = Bvh::build(&corners);
+        let ordered = bvh.order().iter().map(|&t| corners[t as usize]).collect();
+        drop(corners);
         let aabb = mesh.aabb().unwrap_or(Aabb {
             min: Point::origin(),
             max: Point::origin(),
@@ -40,7 +50,9 @@ impl Part {
             mesh,
             normals,
             bvh,
+            ordered,
             aabb,
+            id: NEXT_PART_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         }
     }
 
@@ -70,10 +82,27 @@ impl Part {
         self.mesh.triangles.len()
     }
 
+    /// An id unique to this built part (shared by its clones).
+    #[inline]
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+
     /// The acceleration structure.
     #[inline]
     pub fn bvh(&self) -> &Bvh {
         &self.bvh
+    }
+
+    /// The triangles of leaf `node`: index and corners, from the leaf-ordered copy.
+    #[inline]
+    pub(crate) fn leaf(&self, node: &BvhNode) -> impl Iterator<Item = (u32, &[Point; 3])> {
+        let s = node.first as usize;
+        let e = s + node.count as usize;
+        self.bvh.order()[s..e]
+            .iter()
+            .copied()
+            .zip(self.ordered[s..e].iter())
     }
 
     /// Corners of triangle `tri`.

@@ -4,6 +4,7 @@
 //! proxy never passes through a wall, however thin and however fast the HIP.
 
 use super::scene::HapticScene;
+use crate::geometry::query::Neighbourhood;
 use crate::math::{Point, Vector};
 
 /// Gap kept between the proxy ball and any surface after a stop, mm. It keeps tangential
@@ -26,7 +27,26 @@ pub struct ProxyStep {
 /// Moves the proxy from `from` towards `hip`, stopping on and sliding along the part and
 /// the table. Allocation-free.
 pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxyStep {
+    advance_proxy_in(scene, &mut Neighbourhood::new(), from, hip)
+}
+
+/// Neighbourhood radii tried around the proxy, as the tip radius plus these, mm (the first
+/// that fits the neighbourhood's capacity is kept).
+const NEIGHBOURHOOD_EXTRA: [f64; 4] = [2.0, 1.0, 0.5, 0.25];
+
+/// [`advance_proxy`] with temporal coherence: `near` caches the part's neighbourhood of the
+/// proxy between ticks (refilled when the proxy leaves it); the result is the same.
+pub fn advance_proxy_in(
+    scene: &HapticScene,
+    near: &mut Neighbourhood,
+    from: &Point,
+    hip: &Point,
+) -> ProxyStep {
     let radius = scene.assembly.tip_radius();
+    let from_part = scene.part_pose_inv * from;
+    let reach = (hip - from).norm() + radius + 1.0e-6;
+    let radii = NEIGHBOURHOOD_EXTRA.map(|e| radius + e);
+    near.ensure(&scene.part, &from_part, reach, &radii);
     let mut pos = *from;
     let mut planes = [Vector::zeros(); 3];
     let mut n_planes = 0usize;
@@ -36,7 +56,7 @@ pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxySte
         if motion.norm() < 1.0e-12 {
             break;
         }
-        match first_hit(scene, &pos, &motion, radius) {
+        match first_hit(scene, near, &pos, &motion, radius) {
             None => {
                 pos = goal;
                 break;
@@ -67,15 +87,15 @@ pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxySte
 /// the fraction of the motion and the contact normal (machine frame).
 fn first_hit(
     scene: &HapticScene,
+    near: &Neighbourhood,
     pos: &Point,
     motion: &Vector,
     radius: f64,
 ) -> Option<(f64, Vector)> {
     let pos_part = scene.part_pose_inv * pos;
     let motion_part = scene.part_pose_inv * motion;
-    let part_hit = scene
-        .part
-        .cast_sphere(&pos_part, &motion_part, radius)
+    let part_hit = near
+        .cast_sphere(&scene.part, &pos_part, &motion_part, radius)
         .map(|h| (h.t, scene.part_pose * h.normal));
     let table_hit = table_sweep(scene.table_top_z, pos, motion, radius);
     match (part_hit, table_hit) {

@@ -5,12 +5,13 @@ use super::collision::{invalid_contact, InvalidContact, Obstacle};
 use super::events::{EventList, ServoEvent};
 use super::invalid::{invalid_collision_force, MIN_DIRECTION_SPEED};
 use super::magnets::{magnetic_line_force, magnetic_point_force};
-use super::proxy::{advance_proxy, SKIN};
+use super::proxy::{advance_proxy_in, SKIN};
 use super::scene::HapticScene;
 use super::tip_contact::{contact_angle, contact_stiffness};
 use crate::device::sample::MAIN_BUTTON;
 use crate::device::DeviceSample;
 use crate::geometry::query::closest_point::Feature;
+use crate::geometry::query::Neighbourhood;
 use crate::math::{Point, Vector};
 
 /// How far (beyond the tip radius) the proxy may be from a surface to count as touching it.
@@ -78,6 +79,11 @@ pub struct Servo {
     bad_sample: bool,
     /// Direction of the last significant motion (for eq 1 at rest).
     last_motion: Option<Vector>,
+    /// The part's neighbourhood of the proxy, kept between ticks (temporal coherence: it
+    /// changes the time a tick takes, never its result).
+    near: Neighbourhood,
+    /// The triangle of the last tip contact, to warm-start the next contact search.
+    last_triangle: Option<u32>,
 }
 
 impl Servo {
@@ -110,15 +116,18 @@ impl Servo {
         self.bad_sample = false;
         let hip = sample.position;
         let from = *self.proxy.get_or_insert(hip);
-        let step = advance_proxy(scene, &from, &hip);
+        let step = advance_proxy_in(scene, &mut self.near, &from, &hip);
         let proxy = step.position;
         self.proxy = Some(proxy);
 
         let tip = if step.planes > 0 {
-            tip_contact(scene, &proxy, &hip)
+            tip_contact(scene, &self.near, self.last_triangle, &proxy, &hip)
         } else {
             None
         };
+        if let Some(t) = tip.and_then(|t| t.triangle) {
+            self.last_triangle = Some(t);
+        }
         let invalid = invalid_contact(scene, &proxy);
 
         let speed = sample.velocity.norm();
@@ -188,32 +197,40 @@ impl Servo {
 }
 
 /// The tip's contact at the stopped proxy: the nearest of the part and the table.
-fn tip_contact(scene: &HapticScene, proxy: &Point, hip: &Point) -> Option<TipContact> {
+fn tip_contact(
+    scene: &HapticScene,
+    near: &Neighbourhood,
+    hint: Option<u32>,
+    proxy: &Point,
+    hip: &Point,
+) -> Option<TipContact> {
     let radius = scene.assembly.tip_radius();
     let reach = radius + SKIN + CONTACT_TOLERANCE;
     let proxy_part = scene.part_pose_inv * proxy;
-    let part = scene.part.closest_point(&proxy_part, reach).map(|cp| {
-        let normal_part = match cp.feature {
-            Feature::Face => {
-                let n = scene.part.facet_normal(cp.triangle);
-                if n.dot(&(proxy_part - cp.point)) < 0.0 {
-                    -n
-                } else {
-                    n
+    let part = near
+        .closest_point(&scene.part, &proxy_part, reach, hint)
+        .map(|cp| {
+            let normal_part = match cp.feature {
+                Feature::Face => {
+                    let n = scene.part.facet_normal(cp.triangle);
+                    if n.dot(&(proxy_part - cp.point)) < 0.0 {
+                        -n
+                    } else {
+                        n
+                    }
                 }
-            }
-            _ => (proxy_part - cp.point)
-                .try_normalize(0.0)
-                .unwrap_or_else(|| scene.part.facet_normal(cp.triangle)),
-        };
-        (
-            cp.distance,
-            cp.point,
-            normal_part,
-            Some(cp.triangle),
-            Obstacle::Part,
-        )
-    });
+                _ => (proxy_part - cp.point)
+                    .try_normalize(0.0)
+                    .unwrap_or_else(|| scene.part.facet_normal(cp.triangle)),
+            };
+            (
+                cp.distance,
+                cp.point,
+                normal_part,
+                Some(cp.triangle),
+                Obstacle::Part,
+            )
+        });
     let table_gap = proxy.z - scene.table_top_z;
     let table = (table_gap <= reach).then(|| {
         let p = scene.part_pose_inv * Point::new(proxy.x, proxy.y, scene.table_top_z);

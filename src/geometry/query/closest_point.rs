@@ -1,5 +1,6 @@
 //! Nearest surface point of a part to a point.
 
+use super::local::SEEDED_STACK;
 use super::triangle::closest_point_on_triangle;
 use crate::geometry::bvh::TRAVERSAL_STACK;
 use crate::geometry::part::Part;
@@ -50,11 +51,23 @@ impl Part {
         max_distance: f64,
         hint: Option<u32>,
     ) -> Option<ClosestPoint> {
+        self.closest_point_from(p, max_distance, hint, &[0])
+    }
+
+    /// The search from the given subtrees (`&[0]`: the whole tree); see
+    /// [`super::local::Neighbourhood`] for when a few subtrees hold every candidate.
+    pub(crate) fn closest_point_from(
+        &self,
+        p: &Point,
+        max_distance: f64,
+        hint: Option<u32>,
+        seeds: &[u32],
+    ) -> Option<ClosestPoint> {
         if !super::non_negative(max_distance) || !p.coords.iter().all(|c| c.is_finite()) {
             return None;
         }
         let nodes = self.bvh().nodes();
-        let root = nodes.first()?;
+        nodes.first()?;
         let mut best_d2 = max_distance * max_distance;
         let mut best: Option<ClosestPoint> = None;
         if let Some(tri) = hint.filter(|&h| (h as usize) < self.triangle_count()) {
@@ -70,9 +83,12 @@ impl Part {
                 });
             }
         }
-        let mut stack = [(0u32, 0.0f64); TRAVERSAL_STACK];
-        stack[0] = (0, root.distance_squared(p));
-        let mut sp = 1;
+        let mut stack = [(0u32, 0.0f64); SEEDED_STACK];
+        let mut sp = 0;
+        for &s in seeds.iter().rev().take(SEEDED_STACK - TRAVERSAL_STACK) {
+            stack[sp] = (s, nodes[s as usize].distance_squared(p));
+            sp += 1;
+        }
         while sp > 0 {
             sp -= 1;
             let (ni, nd2) = stack[sp];
@@ -81,8 +97,8 @@ impl Part {
             }
             let node = &nodes[ni as usize];
             if node.is_leaf() {
-                for &tri in self.bvh().leaf_triangles(node) {
-                    let (q, feature) = closest_point_on_triangle(p, &self.corners(tri));
+                for (tri, corners) in self.leaf(node) {
+                    let (q, feature) = closest_point_on_triangle(p, corners);
                     let d2 = (p - q).norm_squared();
                     let better = match &best {
                         None => d2 <= best_d2,

@@ -4,6 +4,7 @@
 //! and test triangles with the exact primitives in [`triangle`].
 
 pub mod closest_point;
+pub mod local;
 pub mod overlap;
 pub mod segment_distance;
 pub mod sphere_cast;
@@ -11,6 +12,7 @@ pub mod swept;
 pub mod triangle;
 
 pub use closest_point::{ClosestPoint, Feature};
+pub use local::Neighbourhood;
 pub use segment_distance::SegmentNearest;
 pub use sphere_cast::{SphereHit, CONTACT_SLACK, TANGENT_TOLERANCE};
 

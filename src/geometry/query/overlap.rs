@@ -97,8 +97,8 @@ impl Part {
             sp -= 1;
             let node = &nodes[stack[sp] as usize];
             if node.is_leaf() {
-                for &tri in self.bvh().leaf_triangles(node) {
-                    if hit(&self.corners(tri)) {
+                for (tri, corners) in self.leaf(node) {
+                    if hit(corners) {
                         return Some(tri);
                     }
                 }

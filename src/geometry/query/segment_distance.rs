@@ -76,8 +76,8 @@ impl Part {
             }
             let node = &nodes[ni as usize];
             if node.is_leaf() {
-                for &tri in self.bvh().leaf_triangles(node) {
-                    let d2 = segment_triangle_distance_squared(a, b, &self.corners(tri));
+                for (tri, corners) in self.leaf(node) {
+                    let d2 = segment_triangle_distance_squared(a, b, corners);
                     let better = match best {
                         None => d2 <= best_d2,
                         Some((bt, _)) => d2 < best_d2 || (d2 == best_d2 && tri < bt),

@@ -1,5 +1,6 @@
 //! Exact swept-sphere cast against a part: the haptic tip proxy's sweep.
 
+use super::local::SEEDED_STACK;
 use super::triangle::{closest_point_on_triangle, inside_prism};
 use crate::geometry::bvh::TRAVERSAL_STACK;
 use crate::geometry::part::Part;
@@ -223,6 +224,18 @@ impl Part {
     /// A zero-length or non-finite motion, or a negative radius, returns `None`. Ties go
     /// to the lowest triangle index. Allocation-free.
     pub fn cast_sphere(&self, start: &Point, motion: &Vector, radius: f64) -> Option<SphereHit> {
+        self.cast_sphere_from(start, motion, radius, &[0])
+    }
+
+    /// The cast over the given subtrees (`&[0]`: the whole tree); see
+    /// [`super::local::Neighbourhood`] for when a few subtrees hold every candidate.
+    pub(crate) fn cast_sphere_from(
+        &self,
+        start: &Point,
+        motion: &Vector,
+        radius: f64,
+        seeds: &[u32],
+    ) -> Option<SphereHit> {
         let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
         if !super::non_negative(radius) || !finite(&start.coords) || !finite(motion) {
             return None;
@@ -231,7 +244,7 @@ impl Part {
             return None;
         }
         let nodes = self.bvh().nodes();
-        let root = nodes.first()?;
+        nodes.first()?;
         // Grow the boxes a hair so rounding in the slab test cannot prune a true contact.
         let scale = start.coords.amax() + motion.amax() + radius;
         let margin = radius + 1e-12 * scale + f64::MIN_POSITIVE;
@@ -250,11 +263,13 @@ impl Part {
         };
         let mut best: Option<SphereHit> = None;
         let mut best_t = 1.0;
-        let mut stack = [(0u32, 0.0f64); TRAVERSAL_STACK];
+        let mut stack = [(0u32, 0.0f64); SEEDED_STACK];
         let mut sp = 0;
-        if let Some(t) = reachable(root, best_t) {
-            stack[0] = (0, t);
-            sp = 1;
+        for &s in seeds.iter().rev().take(SEEDED_STACK - TRAVERSAL_STACK) {
+            if let Some(t) = reachable(&nodes[s as usize], best_t) {
+                stack[sp] = (s, t);
+                sp += 1;
+            }
         }
         while sp > 0 {
             sp -= 1;
@@ -264,9 +279,8 @@ impl Part {
             }
             let node = &nodes[ni as usize];
             if node.is_leaf() {
-                for &tri in self.bvh().leaf_triangles(node) {
-                    let Some(h) =
-                        cast_sphere_triangle(start, motion, radius, &self.corners(tri), best_t)
+                for (tri, corners) in self.leaf(node) {
+                    let Some(h) = cast_sphere_triangle(start, motion, radius, corners, best_t)
                     else {
                         continue;
                     };

@@ -37,7 +37,10 @@ impl Part {
         let sat = QuadSat::new(&quad, &(q - p), motion, radius);
         let quad = Parallelogram::new(p, &(q - p), motion);
         self.first_overlap(
-            |n| n.overlaps(&lo, &hi) && sat.box_may_touch(&n.min, &n.max),
+            |n| {
+                let (nlo, nhi) = n.bounds();
+                n.overlaps(&lo, &hi) && sat.box_may_touch(&nlo, &nhi)
+            },
             |tri| {
                 let (tlo, thi) = triangle_box(tri);
                 if !sat.box_may_touch(&tlo, &thi) {

@@ -132,3 +132,45 @@ fn swept_capsule_pruning_matches_brute_force() {
     }
     assert!(hits[0] > 100 && hits[1] > 100, "{hits:?}");
 }
+
+#[test]
+fn neighbourhood_queries_match_brute_force_along_a_walk() {
+    use super::local::Neighbourhood;
+    let mut local_casts = 0;
+    for (name, mesh) in meshes() {
+        let part = Part::new(mesh);
+        let mut rng = Rng::new(5);
+        let mut near = Neighbourhood::new();
+        let mut p = rng.point(10.0);
+        for i in 0..800 {
+            p += rng.direction() * 0.15;
+            if i % 100 == 0 {
+                p = rng.point(12.0);
+            }
+            let r = 0.5;
+            let d = rng.direction() * rng.range(0.0, 0.4);
+            near.ensure(&part, &p, d.norm() + r + 1e-6, &[r + 2.0, r + 1.0, r + 0.5]);
+            local_casts += usize::from(near.covers(&part, &p, d.norm() + r + 1e-6));
+            let got = near.cast_sphere(&part, &p, &d, r);
+            let want = brute_cast(&part, &p, &d, r);
+            match (got, want) {
+                (None, None) => {}
+                (Some(g), Some(w)) => {
+                    assert_eq!(g.triangle, w.triangle, "{name} {p}");
+                    assert_eq!(g.t, w.t, "{name} {p}");
+                    assert_eq!(g.normal, w.normal);
+                }
+                (g, w) => panic!("{name} {p} {d}: {g:?} vs {w:?}"),
+            }
+            let max = rng.range(0.2, 1.5);
+            let got = near.closest_point(&part, &p, max, None);
+            let want = brute_closest(&part, &p, max);
+            assert_eq!(got.map(|c| c.triangle), want.map(|c| c.triangle), "{name}");
+            assert_eq!(got.map(|c| c.point), want.map(|c| c.point), "{name}");
+        }
+        // A neighbourhood of one part never answers for another.
+        let other = Part::new(part.mesh().clone());
+        assert!(!near.covers(&other, &p, 0.0) || near.is_empty());
+    }
+    assert!(local_casts > 1000, "{local_casts}");
+}
