@@ -62,7 +62,10 @@ impl Neighbourhood {
         self.radius = -1.0;
         self.len = 0;
         let nodes = part.bvh().nodes();
-        if nodes.is_empty() || !(radius >= 0.0) || !center.coords.iter().all(|c| c.is_finite()) {
+        if nodes.is_empty()
+            || !super::non_negative(radius)
+            || !center.coords.iter().all(|c| c.is_finite())
+        {
             return false;
         }
         let r2 = radius * radius;

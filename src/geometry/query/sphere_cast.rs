@@ -91,6 +91,15 @@ pub fn cast_sphere_triangle(
     if (h0 > touch && h1 > touch) || (h0 < -touch && h1 < -touch) {
         return None;
     }
+    // A cheap lower bound on the start's distance to the triangle, which lies in its plane
+    // within `bound` of the centroid: plane distance and in-plane distance beyond `bound`.
+    // Out of reach of the whole motion (see below) means no contact.
+    let reach_all = (radius + motion.norm() * t_max) * (1.0 + 1e-12) + CONTACT_SLACK;
+    let lateral2 = (rel.norm_squared() - h0 * h0).max(0.0);
+    let lateral = (lateral2.sqrt() - bound2.sqrt()).max(0.0);
+    if h0 * h0 + lateral * lateral > reach_all * reach_all * (1.0 + 1e-9) {
+        return None;
+    }
 
     let r2 = radius * radius;
     let (q0, _) = closest_point_on_triangle(start, tri);
@@ -110,8 +119,7 @@ pub fn cast_sphere_triangle(
     }
     // The centre moves at most |motion|·t_max: a triangle farther than that plus r from
     // the start cannot be reached.
-    let reach = (radius + motion.norm() * t_max) * (1.0 + 1e-12) + CONTACT_SLACK;
-    if w2 > reach * reach {
+    if w2 > reach_all * reach_all {
         return None;
     }
     let approach = -TANGENT_TOLERANCE * motion.norm();

@@ -1,0 +1,117 @@
+//! `hvcmm bench` end to end on a small generated part, and its probe queries against
+//! brute-force references over every triangle.
+
+use hvcmm::bench::probe::{ProbeQueries, SHAFT_RADIUS, SHAFT_SPAN, TIP_RADIUS, TOI_TOLERANCE};
+use hvcmm::bench::{inputs, parts, run, BenchConfig};
+use hvcmm::geometry::part::Part;
+use hvcmm::geometry::query::triangle::{
+    closest_point_on_triangle, segment_triangle_distance_squared,
+};
+use hvcmm::geometry::stl_write::binary_stl;
+use hvcmm::geometry::Units;
+use hvcmm::math::{Point, Vector};
+
+fn shaft(p: &Point) -> (Point, Point) {
+    (
+        p + Vector::z() * SHAFT_SPAN.0,
+        p + Vector::z() * SHAFT_SPAN.1,
+    )
+}
+
+fn brute_point(part: &Part, p: &Point) -> f64 {
+    (0..part.triangle_count())
+        .map(|i| (p - closest_point_on_triangle(p, &part.mesh().triangle(i)).0).norm())
+        .fold(f64::INFINITY, f64::min)
+}
+
+fn brute_shaft(part: &Part, p: &Point) -> f64 {
+    let (a, b) = shaft(p);
+    (0..part.triangle_count())
+        .map(|i| segment_triangle_distance_squared(&a, &b, &part.mesh().triangle(i)).sqrt())
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn probe_queries_match_brute_force_along_the_generated_inputs() {
+    let part = Part::new(parts::freeform(4000));
+    let points = inputs::sliding_trajectory(&part, TIP_RADIUS, 1500);
+    let mut q = ProbeQueries::new(&part);
+    for p in points.iter().step_by(7) {
+        let d = brute_point(&part, p);
+        assert!((q.closest_point(p) - d).abs() < 1e-12);
+        assert!((q.tip_distance(p) - (d - TIP_RADIUS).max(0.0)).abs() < 1e-12);
+        let s = brute_shaft(&part, p);
+        assert!((q.shaft_distance(p) - (s - SHAFT_RADIUS).max(0.0)).abs() < 1e-12);
+    }
+    let segs = inputs::segments_near(&part, TIP_RADIUS, 100);
+    let mut blocked = 0;
+    for (a, b) in &segs {
+        let clear = q.segment_clear(a, b);
+        let toi = q.segment_toi(a, b);
+        assert_eq!(clear, toi.is_none(), "{a} {b}");
+        if let Some(t) = toi {
+            blocked += 1;
+            // clear just before the contact (sampled), touching at it
+            let at = a + (b - a) * t;
+            assert!(brute_shaft(&part, &at) - SHAFT_RADIUS <= TOI_TOLERANCE + 1e-6);
+            for k in 0..20 {
+                if t == 0.0 {
+                    break;
+                }
+                let p = a + (b - a) * (t * k as f64 / 20.0);
+                assert!(brute_shaft(&part, &p) - SHAFT_RADIUS > -1e-9, "{t}");
+            }
+        }
+    }
+    assert!(blocked > 10 && blocked < 95, "{blocked}");
+}
+
+#[test]
+fn bench_run_reports_every_kind() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = parts::freeform(2000);
+    let stl = dir.path().join("part.stl");
+    std::fs::write(&stl, binary_stl(&mesh)).unwrap();
+    let part = Part::new(mesh);
+    inputs::write_inputs(&part, dir.path(), TIP_RADIUS, 2500, 20).unwrap();
+    let config = BenchConfig {
+        part: stl,
+        points: dir.path().join("points.csv"),
+        segments: Some(dir.path().join("segments.csv")),
+        units: Units::Mm,
+    };
+    let r = run(&config).unwrap();
+    for t in [
+        r.closest_point,
+        r.tip_distance,
+        r.shaft_distance,
+        r.probe_collide,
+        r.tick,
+    ] {
+        assert_eq!(t.n, 2500);
+        assert!(t.median_us > 0.0 && t.p99_us >= t.median_us);
+    }
+    assert_eq!(r.segment_clear.unwrap().n, 20);
+    assert_eq!(r.segment_toi.unwrap().n, 20);
+    assert!(r.contact_ticks > 100, "{}", r.contact_ticks);
+    let json = r.to_json();
+    for key in [
+        "\"closest_point\": {\"n\": 2500",
+        "\"tip_distance\"",
+        "\"shaft_distance\"",
+        "\"probe_collide\"",
+        "\"segment_clear\": {\"n\": 20",
+        "\"segment_toi\"",
+        "\"tick\"",
+        "\"load_s\"",
+        "\"build_s\"",
+        "\"peak_rss_mb\"",
+    ] {
+        assert!(json.contains(key), "{key} missing in {json}");
+    }
+    let bad = BenchConfig {
+        points: dir.path().join("missing.csv"),
+        ..config
+    };
+    assert!(run(&bad).unwrap_err().to_string().contains("missing.csv"));
+}
