@@ -161,14 +161,30 @@ pub struct Bvh {
     depth: u32,
 }
 
-/// Per-triangle data the build works on; permuted in place alongside the split.
+/// Per-triangle data the build works on (40 bytes); permuted in place alongside the
+/// split. The box is f32 rounded outwards (as the nodes are); the centroid, which only
+/// steers the splits, is f32 rounded to nearest.
 #[derive(Clone, Copy)]
 struct Item {
-    min: [f64; 3],
-    max: [f64; 3],
-    centroid: [f64; 3],
+    min: [f32; 3],
+    max: [f32; 3],
+    centroid: [f32; 3],
     tri: u32,
-    bin: u32,
+}
+
+impl Item {
+    #[inline]
+    fn min(&self) -> [f64; 3] {
+        self.min.map(f64::from)
+    }
+    #[inline]
+    fn max(&self) -> [f64; 3] {
+        self.max.map(f64::from)
+    }
+    #[inline]
+    fn centroid(&self) -> [f64; 3] {
+        self.centroid.map(f64::from)
+    }
 }
 
 /// A box with a count: SAH bins and running bounds.
@@ -243,11 +259,10 @@ impl Bvh {
                     centroid[i] = 0.5 * (min[i] + max[i]);
                 }
                 Item {
-                    min,
-                    max,
-                    centroid,
+                    min: min.map(f32_down),
+                    max: max.map(f32_up),
+                    centroid: centroid.map(|c| c as f32),
                     tri: k as u32,
-                    bin: 0,
                 }
             })
             .collect();
@@ -335,8 +350,9 @@ fn bounds_of(items: &[Item]) -> (Bin, Bin) {
     let mut b = EMPTY_BIN;
     let mut c = EMPTY_BIN;
     for it in items {
-        b.grow(&it.min, &it.max, 1);
-        c.grow(&it.centroid, &it.centroid, 1);
+        b.grow(&it.min(), &it.max(), 1);
+        let c_ = it.centroid();
+        c.grow(&c_, &c_, 1);
     }
     (b, c)
 }
@@ -367,10 +383,9 @@ fn split(items: &mut [Item], centroids: &Bin, depth: u32) -> (usize, [Bin; 4]) {
     let lo = centroids.min[axis];
     let scale = BINS as f64 / spread[axis];
     let mut bins = [EMPTY_BIN; BINS];
-    for it in items.iter_mut() {
-        let b = (((it.centroid[axis] - lo) * scale) as usize).min(BINS - 1);
-        it.bin = b as u32;
-        bins[b].grow(&it.min, &it.max, 1);
+    let bin_of = |it: &Item| (((f64::from(it.centroid[axis]) - lo) * scale) as usize).min(BINS - 1);
+    for it in items.iter() {
+        bins[bin_of(it)].grow(&it.min(), &it.max(), 1);
     }
     // Sweep from the right for suffix boxes, then from the left to pick the best plane.
     let mut suffix = [EMPTY_BIN; BINS];
@@ -401,12 +416,13 @@ fn split(items: &mut [Item], centroids: &Bin, depth: u32) -> (usize, [Bin; 4]) {
     let mut left = 0;
     for j in 0..n {
         let it = items[j];
-        if it.bin as usize <= split_bin {
-            lc.grow(&it.centroid, &it.centroid, 1);
+        let c = it.centroid();
+        if bin_of(&it) <= split_bin {
+            lc.grow(&c, &c, 1);
             items.swap(left, j);
             left += 1;
         } else {
-            rc.grow(&it.centroid, &it.centroid, 1);
+            rc.grow(&c, &c, 1);
         }
     }
     (left, [left_box, lc, suffix[split_bin + 1], rc])
