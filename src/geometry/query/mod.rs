@@ -4,12 +4,16 @@
 //! and test triangles with the exact primitives in [`triangle`].
 
 pub mod closest_point;
+pub mod local;
 pub mod overlap;
+pub mod segment_distance;
 pub mod sphere_cast;
 pub mod swept;
 pub mod triangle;
 
 pub use closest_point::{ClosestPoint, Feature};
+pub use local::Neighbourhood;
+pub use segment_distance::SegmentNearest;
 pub use sphere_cast::{SphereHit, CONTACT_SLACK, TANGENT_TOLERANCE};
 
 /// `x ≥ 0` (false for NaN): the check every query makes on its radius / bound.
@@ -22,6 +26,8 @@ fn non_negative(x: f64) -> bool {
 mod test_support;
 #[cfg(test)]
 mod tests_brute;
+#[cfg(test)]
+mod tests_coherent;
 #[cfg(test)]
 mod tests_parry;
 #[cfg(test)]

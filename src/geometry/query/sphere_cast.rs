@@ -1,5 +1,6 @@
 //! Exact swept-sphere cast against a part: the haptic tip proxy's sweep.
 
+use super::local::SEEDED_STACK;
 use super::triangle::{closest_point_on_triangle, inside_prism};
 use crate::geometry::bvh::TRAVERSAL_STACK;
 use crate::geometry::part::Part;
@@ -90,6 +91,15 @@ pub fn cast_sphere_triangle(
     if (h0 > touch && h1 > touch) || (h0 < -touch && h1 < -touch) {
         return None;
     }
+    // A cheap lower bound on the start's distance to the triangle, which lies in its plane
+    // within `bound` of the centroid: plane distance and in-plane distance beyond `bound`.
+    // Out of reach of the whole motion (see below) means no contact.
+    let reach_all = (radius + motion.norm() * t_max) * (1.0 + 1e-12) + CONTACT_SLACK;
+    let lateral2 = (rel.norm_squared() - h0 * h0).max(0.0);
+    let lateral = (lateral2.sqrt() - bound2.sqrt()).max(0.0);
+    if h0 * h0 + lateral * lateral > reach_all * reach_all * (1.0 + 1e-9) {
+        return None;
+    }
 
     let r2 = radius * radius;
     let (q0, _) = closest_point_on_triangle(start, tri);
@@ -107,32 +117,42 @@ pub fn cast_sphere_triangle(
         }
         return None;
     }
-    let mut best: Option<TriangleHit> = None;
-    // A touch counts only while approaching: `motion · normal` is the rate of change of
-    // the distance, so this drops grazing touches (e.g. sliding at exactly r across an
-    // edge shared by two coplanar triangles). By convexity a dropped graze lets the
-    // sphere sink at most `TANGENT_TOLERANCE · |motion|`.
+    // The centre moves at most |motion|·t_max: a triangle farther than that plus r from
+    // the start cannot be reached.
+    if w2 > reach_all * reach_all {
+        return None;
+    }
     let approach = -TANGENT_TOLERANCE * motion.norm();
-    let mut consider = |t: f64, point: Point, normal: Vector| {
-        if t <= t_max && motion.dot(&normal) < approach && best.is_none_or(|b| t < b.t) {
-            best = Some(TriangleHit { t, point, normal });
-        }
-    };
-
     // Face: the plane offset by r towards the start side, contact inside the triangle.
+    // Every point of the triangle lies on its plane, which the sphere touches no later
+    // than the face contact: when it is inside, no edge or corner is touched earlier.
     let ns = if h0 >= 0.0 { n } else { -n };
     let h = h0.abs();
     let speed = -motion.dot(&ns);
-    if h > radius && speed > 0.0 {
+    if h > radius && speed > 0.0 && motion.dot(&ns) < approach {
         let t = (h - radius) / speed;
         if t <= t_max {
             let c = start + motion * t;
             let x = c - ns * radius;
             if inside_prism(&x, tri, &n_raw) {
-                consider(t, x, ns);
+                return Some(TriangleHit {
+                    t,
+                    point: x,
+                    normal: ns,
+                });
             }
         }
     }
+    let mut best: Option<TriangleHit> = None;
+    // A touch counts only while approaching: `motion · normal` is the rate of change of
+    // the distance, so this drops grazing touches (e.g. sliding at exactly r across an
+    // edge shared by two coplanar triangles). By convexity a dropped graze lets the
+    // sphere sink at most `TANGENT_TOLERANCE · |motion|`.
+    let mut consider = |t: f64, point: Point, normal: Vector| {
+        if t <= t_max && motion.dot(&normal) < approach && best.is_none_or(|b| t < b.t) {
+            best = Some(TriangleHit { t, point, normal });
+        }
+    };
 
     // Edges: ray against the infinite cylinder, contact within the edge.
     let graze = CONTACT_SLACK * (2.0 * radius - CONTACT_SLACK);
@@ -212,6 +232,18 @@ impl Part {
     /// A zero-length or non-finite motion, or a negative radius, returns `None`. Ties go
     /// to the lowest triangle index. Allocation-free.
     pub fn cast_sphere(&self, start: &Point, motion: &Vector, radius: f64) -> Option<SphereHit> {
+        self.cast_sphere_from(start, motion, radius, &[0])
+    }
+
+    /// The cast over the given subtrees (`&[0]`: the whole tree); see
+    /// [`super::local::Neighbourhood`] for when a few subtrees hold every candidate.
+    pub(crate) fn cast_sphere_from(
+        &self,
+        start: &Point,
+        motion: &Vector,
+        radius: f64,
+        seeds: &[u32],
+    ) -> Option<SphereHit> {
         let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
         if !super::non_negative(radius) || !finite(&start.coords) || !finite(motion) {
             return None;
@@ -220,18 +252,32 @@ impl Part {
             return None;
         }
         let nodes = self.bvh().nodes();
-        let root = nodes.first()?;
+        nodes.first()?;
         // Grow the boxes a hair so rounding in the slab test cannot prune a true contact.
         let scale = start.coords.amax() + motion.amax() + radius;
         let margin = radius + 1e-12 * scale + f64::MIN_POSITIVE;
         let d = [motion.x, motion.y, motion.z];
+        // Rounded pruning too: a node farther than the margin from the motion's box is out
+        // of reach (the slab test alone keeps the grown box's corners).
+        let end = start + motion;
+        let seg_lo = [start.x.min(end.x), start.y.min(end.y), start.z.min(end.z)];
+        let seg_hi = [start.x.max(end.x), start.y.max(end.y), start.z.max(end.z)];
+        let margin2 = margin * margin;
+        let reachable = |n: &crate::geometry::bvh::BvhNode, t_max: f64| {
+            if n.box_distance_squared(&seg_lo, &seg_hi) > margin2 {
+                return None;
+            }
+            n.segment_entry(start, &d, margin, t_max)
+        };
         let mut best: Option<SphereHit> = None;
         let mut best_t = 1.0;
-        let mut stack = [(0u32, 0.0f64); TRAVERSAL_STACK];
+        let mut stack = [(0u32, 0.0f64); SEEDED_STACK];
         let mut sp = 0;
-        if let Some(t) = root.segment_entry(start, &d, margin, best_t) {
-            stack[0] = (0, t);
-            sp = 1;
+        for &s in seeds.iter().rev().take(SEEDED_STACK - TRAVERSAL_STACK) {
+            if let Some(t) = reachable(&nodes[s as usize], best_t) {
+                stack[sp] = (s, t);
+                sp += 1;
+            }
         }
         while sp > 0 {
             sp -= 1;
@@ -241,9 +287,8 @@ impl Part {
             }
             let node = &nodes[ni as usize];
             if node.is_leaf() {
-                for &tri in self.bvh().leaf_triangles(node) {
-                    let Some(h) =
-                        cast_sphere_triangle(start, motion, radius, &self.corners(tri), best_t)
+                for (tri, corners) in self.leaf(node) {
+                    let Some(h) = cast_sphere_triangle(start, motion, radius, corners, best_t)
                     else {
                         continue;
                     };
@@ -264,8 +309,8 @@ impl Part {
                 continue;
             }
             let (l, r) = (node.first, node.first + 1);
-            let tl = nodes[l as usize].segment_entry(start, &d, margin, best_t);
-            let tr = nodes[r as usize].segment_entry(start, &d, margin, best_t);
+            let tl = reachable(&nodes[l as usize], best_t);
+            let tr = reachable(&nodes[r as usize], best_t);
             let (near, far) = match (tl, tr) {
                 (Some(a), Some(b)) if b < a => (Some((r, b)), Some((l, a))),
                 _ => (tl.map(|t| (l, t)), tr.map(|t| (r, t))),
