@@ -4,6 +4,7 @@
 
 pub use parry3d_f64::na;
 
+pub mod app;
 pub mod device;
 pub mod dmis;
 pub mod geometry;
@@ -13,4 +14,6 @@ pub mod math;
 pub mod path;
 pub mod plan;
 pub mod project;
+pub mod render;
 pub mod replay;
+pub mod ui;

@@ -17,6 +17,12 @@ use hvcmm::replay::runner::{replay_to_dir, ReplayReport};
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// The part or plan the window opens (default: the bundled sample part).
+    #[arg(long)]
+    open: Option<PathBuf>,
+    /// Close the window after this many frames (tests, screenshots).
+    #[arg(long)]
+    exit_after_frames: Option<u64>,
 }
 
 #[derive(Subcommand)]
@@ -34,6 +40,29 @@ enum Command {
         script: PathBuf,
         #[arg(long)]
         out: PathBuf,
+    },
+    /// The headless demo: replays the bundled demo session into ./hvcmm-out.
+    Demo,
+    /// Render a plan or a part offscreen into a PNG.
+    Render {
+        input: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// front, top, side or iso.
+        #[arg(long, default_value = "iso")]
+        view: hvcmm::render::ViewPreset,
+        /// WIDTHxHEIGHT in pixels.
+        #[arg(long, default_value = "1280x800", value_parser = hvcmm::render::shot::parse_size)]
+        size: [u32; 2],
+        /// Flat shading (default smooth).
+        #[arg(long)]
+        flat: bool,
+        /// Check the path first (swept, whole assembly) to colour it by status.
+        #[arg(long)]
+        check: bool,
+        /// Time this many more frames and print the median.
+        #[arg(long, default_value_t = 0)]
+        repeat: usize,
     },
     /// Export a saved plan as a DMIS program.
     Export {
@@ -56,7 +85,44 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        None => run_demo(),
+        None => hvcmm::app::window::run_window(hvcmm::app::window::WindowOptions {
+            open: cli
+                .open
+                .unwrap_or_else(hvcmm::app::session::sample_part_path),
+            exit_after_frames: cli.exit_after_frames,
+            size: [1280, 800],
+        }),
+        Some(Command::Demo) => run_demo(),
+        Some(Command::Render {
+            input,
+            out,
+            view,
+            size,
+            flat,
+            check,
+            repeat,
+        }) => {
+            use hvcmm::render::{shot, Shading};
+            let opts = shot::ShotOptions {
+                view,
+                size,
+                shading: if flat { Shading::Flat } else { Shading::Smooth },
+                check,
+                repeat,
+            };
+            let r = shot::render_file(&input, &out, &opts)?;
+            println!(
+                "wrote {} ({}x{}, {} triangles, {}; first frame {:.1} ms, frame {:.1} ms)",
+                out.display(),
+                size[0],
+                size[1],
+                r.triangles,
+                r.adapter,
+                r.first_frame_ms,
+                r.frame_ms
+            );
+            Ok(())
+        }
         Some(Command::Info { part, units }) => {
             let loaded = load_mesh(&part, units)?;
             print!("{}", loaded.summary(&part));
@@ -82,8 +148,7 @@ fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// The application on the bundled sample part. The window comes with the GUI; until then
-/// this replays the bundled demo session headless and shows what it produced.
+/// `hvcmm demo`: replays the bundled demo session headless and shows what it produced.
 fn run_demo() -> Result<()> {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo_session.ron");
     let out = PathBuf::from("hvcmm-out");
@@ -93,7 +158,6 @@ fn run_demo() -> Result<()> {
     );
     let report = replay_to_dir(&script, &out)?;
     print_report(&report, &out);
-    println!("(the interactive window is not built yet: see README, 'Status')");
     Ok(())
 }
 

@@ -1,0 +1,117 @@
+//! The mouse stylus: a click on the part casts the tip ball along the picking ray to where
+//! it first touches, then presses the virtual stylus a little into the surface through the
+//! real servo (`Servo::tick`), so the servo's own contact logic — tip on the part, tip on the
+//! table, or another component in invalid collision — decides whether the click captures
+//! a measuring point ([`capture_click`]).
+
+use crate::device::sample::MAIN_BUTTON;
+use crate::device::DeviceSample;
+use crate::haptics::{Contact, HapticScene, Servo};
+use crate::math::{Point, Vector};
+use crate::plan::capture::{capture_click, plan_magnets, ClickOutcome};
+use crate::plan::Plan;
+
+/// How far the stylus is pressed past first contact, mm.
+pub const PRESS_DEPTH: f64 = 0.3;
+
+/// Where the tip ball centre first touches the part along a ray (machine frame), and the
+/// ray parameter (mm from `origin`); `None` when the ray misses within `max_distance`.
+pub fn cast_tip(
+    scene: &HapticScene,
+    origin: &Point,
+    dir: &Vector,
+    max_distance: f64,
+) -> Option<(Point, f64)> {
+    let d = dir.try_normalize(0.0)?;
+    let start = scene.part_pose_inv * origin;
+    let motion = scene.part_pose_inv * (d * max_distance);
+    let hit = scene
+        .part
+        .cast_sphere(&start, &motion, scene.assembly.tip_radius())?;
+    let dist = hit.t * max_distance;
+    Some((origin + d * dist, dist))
+}
+
+/// The mouse stylus' answer to a click.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Touch {
+    /// What the servo reported at the press.
+    pub contact: Contact,
+    /// Tip centre at first contact, machine frame.
+    pub tip: Point,
+}
+
+/// Moves the stylus along the ray to the surface and presses; `None` when the ray misses
+/// the part.
+pub fn touch_along_ray(scene: &HapticScene, origin: &Point, dir: &Vector) -> Option<Touch> {
+    let d = dir.try_normalize(0.0)?;
+    let (tip, _) = cast_tip(scene, origin, &d, 1.0e6)?;
+    let mut servo = Servo::new();
+    let speed = 20.0;
+    let approach = 2.0;
+    // Start outside, then press in: the proxy sweeps to the surface and stops there.
+    let steps = 8;
+    let mut out = None;
+    for i in 0..=steps {
+        let s = -approach + (approach + PRESS_DEPTH) * i as f64 / steps as f64;
+        let sample = DeviceSample {
+            t: i as f64 * 1e-3,
+            position: tip + d * s,
+            velocity: d * speed,
+            buttons: if i == steps { MAIN_BUTTON } else { 0 },
+        };
+        out = Some(servo.tick(scene, &sample));
+    }
+    Some(Touch {
+        contact: out?.contact,
+        tip,
+    })
+}
+
+/// A click on the part: touch, capture (or refuse), and refresh the scene's magnets.
+pub fn click_capture(
+    scene: &mut HapticScene,
+    plan: &mut Plan,
+    origin: &Point,
+    dir: &Vector,
+) -> Option<(ClickOutcome, Touch)> {
+    let touch = touch_along_ray(scene, origin, dir)?;
+    let outcome = capture_click(plan, &touch.contact);
+    if let ClickOutcome::Captured(_) = outcome {
+        let (points, lines) = plan_magnets(plan, scene.assembly.tip_radius());
+        scene.set_magnets_part_frame(&points, &lines);
+    }
+    Some((outcome, touch))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::session::{sample_part_path, Session};
+    use crate::geometry::Units;
+
+    #[test]
+    fn a_click_from_above_captures_an_mp_on_the_top_face_and_a_miss_captures_nothing() {
+        let mut s = Session::open_part(&sample_part_path(), Units::Mm).unwrap();
+        let bb = crate::render::shot::machine_aabb(&s.scene);
+        let c = bb.center();
+        // Straight down onto the middle of the top region: the tip lands on the part.
+        let origin = Point::new(c.x, c.y, bb.max.z + 200.0);
+        let (cast, _) = cast_tip(&s.scene, &origin, &-Vector::z(), 1e4).unwrap();
+        let (outcome, touch) =
+            click_capture(&mut s.scene, &mut s.plan, &origin, &-Vector::z()).unwrap();
+        assert_eq!(outcome, ClickOutcome::Captured(1), "{:?}", touch.contact);
+        assert_eq!(touch.tip, cast);
+        let mp = &s.plan.points[0];
+        // The MP lies under the tip ball: tip centre = MP + r n, in the part frame.
+        let r = s.scene.assembly.tip_radius();
+        let tip_part = s.scene.part_pose_inv * touch.tip;
+        assert!((mp.point + mp.normal * r - tip_part).norm() < 0.05);
+        assert!(mp.normal.z > 0.9, "top face normal {:?}", mp.normal);
+        assert!(!s.scene.magnetic_points.is_empty());
+        // A ray beside the part misses it.
+        let away = Point::new(bb.max.x + 500.0, c.y, bb.max.z + 200.0);
+        assert!(click_capture(&mut s.scene, &mut s.plan, &away, &-Vector::z()).is_none());
+        assert_eq!(s.plan.points.len(), 1);
+    }
+}

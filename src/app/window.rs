@@ -1,0 +1,306 @@
+//! The application window: the winit event loop, a wgpu surface, the scene renderer under
+//! the egui panels. `--exit-after-frames N` closes it after N frames (tests, screenshots).
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{anyhow, Context, Result};
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::window::{Window, WindowId};
+
+use super::editor::Editor;
+use crate::render::offscreen::{describe_adapter, request_device};
+use crate::render::{Overlay, SceneRenderer};
+use crate::ui::StatusInfo;
+
+/// How the window starts.
+#[derive(Clone, Debug)]
+pub struct WindowOptions {
+    /// The part or plan opened at start.
+    pub open: PathBuf,
+    /// Close after this many frames.
+    pub exit_after_frames: Option<u64>,
+    /// Inner size, physical pixels.
+    pub size: [u32; 2],
+}
+
+struct Gfx {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    config: wgpu::SurfaceConfiguration,
+    scene: SceneRenderer,
+    ctx: egui::Context,
+    egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+    adapter: String,
+}
+
+impl Gfx {
+    fn new(el: &ActiveEventLoop, size: [u32; 2]) -> Result<Gfx> {
+        let attrs = Window::default_attributes()
+            .with_title("HVCMM — haptic virtual CMM")
+            .with_inner_size(PhysicalSize::new(size[0], size[1]));
+        let window = Arc::new(el.create_window(attrs).context("cannot open a window")?);
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let surface = instance
+            .create_surface(window.clone())
+            .context("cannot create a drawing surface")?;
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            compatible_surface: Some(&surface),
+            force_fallback_adapter: false,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| anyhow!("no graphics adapter for the window: {e}"))?;
+        let (device, queue) = request_device(&adapter)?;
+        let inner = window.inner_size();
+        let config = surface
+            .get_default_config(&adapter, inner.width.max(1), inner.height.max(1))
+            .ok_or_else(|| anyhow!("the surface does not support this adapter"))?;
+        surface.configure(&device, &config);
+        let scene = SceneRenderer::new(&device, config.format);
+        let ctx = egui::Context::default();
+        let egui_state = egui_winit::State::new(
+            ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(device.limits().max_texture_dimension_2d as usize),
+        );
+        let egui_renderer = egui_wgpu::Renderer::new(&device, config.format, Default::default());
+        Ok(Gfx {
+            window,
+            surface,
+            device,
+            queue,
+            config,
+            scene,
+            ctx,
+            egui_state,
+            egui_renderer,
+            adapter: describe_adapter(&adapter),
+        })
+    }
+
+    fn resize(&mut self, size: PhysicalSize<u32>) {
+        if size.width > 0 && size.height > 0 {
+            self.config.width = size.width;
+            self.config.height = size.height;
+            self.surface.configure(&self.device, &self.config);
+        }
+    }
+}
+
+struct App {
+    opts: WindowOptions,
+    gfx: Option<Gfx>,
+    editor: Editor,
+    frames: u64,
+    started: Option<Instant>,
+    frame_times: Vec<f64>,
+    last: Option<Instant>,
+    announced: bool,
+    error: Option<anyhow::Error>,
+}
+
+impl App {
+    fn frame(&mut self, el: &ActiveEventLoop) {
+        let Some(g) = &mut self.gfx else { return };
+        self.editor.poll_jobs();
+        let size = [g.config.width, g.config.height];
+        if let Some(data) = self.editor.pending_part.take() {
+            g.scene.set_part_data(&g.device, &data);
+        }
+        if self.editor.fit_pending {
+            self.editor.fit(size[0], size[1]);
+            self.editor.fit_pending = false;
+        }
+        g.scene.shading = self.editor.shading;
+        let n = self.frame_times.len().min(30);
+        let status = StatusInfo {
+            adapter: g.adapter.clone(),
+            frame_ms: if n == 0 {
+                0.0
+            } else {
+                self.frame_times[self.frame_times.len() - n..]
+                    .iter()
+                    .sum::<f64>()
+                    / n as f64
+            },
+        };
+        let raw = g.egui_state.take_egui_input(&g.window);
+        let ppp = g.ctx.pixels_per_point();
+        let editor = &mut self.editor;
+        let out = g
+            .ctx
+            .run_ui(raw, |ui| crate::ui::draw(ui, editor, size, ppp, &status));
+        g.egui_state
+            .handle_platform_output(&g.window, out.platform_output);
+        let ppp = out.pixels_per_point;
+        let prims = g.ctx.tessellate(out.shapes, ppp);
+        for (id, deltas) in &out.textures_delta.set {
+            for delta in deltas {
+                g.egui_renderer
+                    .update_texture(&g.device, &g.queue, *id, delta);
+            }
+        }
+        let frame = match g.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                g.surface.configure(&g.device, &g.config);
+                return;
+            }
+            _ => return,
+        };
+        let view = frame.texture.create_view(&Default::default());
+        let mut enc = g.device.create_command_encoder(&Default::default());
+        let overlay = match &self.editor.session {
+            Some(s) => s.overlay(self.editor.tip()),
+            None => Overlay::default(),
+        };
+        g.scene.render(
+            &g.device,
+            &g.queue,
+            &mut enc,
+            &view,
+            size,
+            &self.editor.camera,
+            &overlay,
+        );
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: size,
+            pixels_per_point: ppp,
+        };
+        let cmds = g
+            .egui_renderer
+            .update_buffers(&g.device, &g.queue, &mut enc, &prims, &screen);
+        {
+            let mut pass = enc
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("egui"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &view,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Load,
+                            store: wgpu::StoreOp::Store,
+                        },
+                        depth_slice: None,
+                    })],
+                    depth_stencil_attachment: None,
+                    occlusion_query_set: None,
+                    timestamp_writes: None,
+                    multiview_mask: None,
+                })
+                .forget_lifetime();
+            g.egui_renderer.render(&mut pass, &prims, &screen);
+        }
+        g.queue.submit(cmds.into_iter().chain([enc.finish()]));
+        g.queue.present(frame);
+        for id in &out.textures_delta.free {
+            g.egui_renderer.free_texture(id);
+        }
+        let now = Instant::now();
+        if let Some(last) = self.last {
+            self.frame_times.push((now - last).as_secs_f64() * 1e3);
+        }
+        self.last = Some(now);
+        self.started.get_or_insert(now);
+        self.frames += 1;
+        if !self.announced && self.editor.session.is_some() && self.frames >= 3 {
+            self.announced = true;
+            let pos = g
+                .window
+                .inner_position()
+                .map(|p| (p.x, p.y))
+                .unwrap_or((0, 0));
+            println!(
+                "hvcmm: window ready: frame {} at {},{} size {}x{} on {}",
+                self.frames, pos.0, pos.1, size[0], size[1], g.adapter
+            );
+        }
+        if self
+            .opts
+            .exit_after_frames
+            .is_some_and(|n| self.frames >= n)
+        {
+            el.exit();
+        }
+    }
+}
+
+impl ApplicationHandler for App {
+    fn resumed(&mut self, el: &ActiveEventLoop) {
+        if self.gfx.is_some() {
+            return;
+        }
+        match Gfx::new(el, self.opts.size) {
+            Ok(g) => {
+                self.gfx = Some(g);
+                self.editor.open_field = self.opts.open.display().to_string();
+                self.editor.open_in_background(&self.opts.open.clone());
+            }
+            Err(e) => {
+                self.error = Some(e);
+                el.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(g) = &mut self.gfx else { return };
+        let _ = g.egui_state.on_window_event(&g.window, &event);
+        match event {
+            WindowEvent::CloseRequested => el.exit(),
+            WindowEvent::Resized(size) => g.resize(size),
+            WindowEvent::RedrawRequested => self.frame(el),
+            _ => {}
+        }
+    }
+
+    fn about_to_wait(&mut self, _el: &ActiveEventLoop) {
+        // Redraw continuously: the probe follows the stylus.
+        if let Some(g) = &self.gfx {
+            g.window.request_redraw();
+        }
+    }
+}
+
+/// Opens the window and runs until it is closed (or `exit_after_frames`).
+pub fn run_window(opts: WindowOptions) -> Result<()> {
+    let el = EventLoop::new().context("cannot start the window system (is DISPLAY set?)")?;
+    let mut app = App {
+        opts,
+        gfx: None,
+        editor: Editor::new(),
+        frames: 0,
+        started: None,
+        frame_times: Vec::new(),
+        last: None,
+        announced: false,
+        error: None,
+    };
+    el.run_app(&mut app)
+        .context("the window's event loop failed")?;
+    if let Some(e) = app.error {
+        return Err(e);
+    }
+    let mut t = app.frame_times.clone();
+    t.sort_by(f64::total_cmp);
+    if let Some(med) = t.get(t.len() / 2) {
+        println!(
+            "hvcmm: {} frames, median frame time {:.1} ms",
+            app.frames, med
+        );
+    }
+    Ok(())
+}

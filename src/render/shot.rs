@@ -1,0 +1,148 @@
+//! `hvcmm render PLAN_OR_PART --out shot.png`: one offscreen frame of a session, framed on
+//! the part, with the same renderer as the window.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Result;
+
+use super::camera::{Camera, ViewPreset};
+use super::gpu::{SceneRenderer, Shading};
+use super::offscreen::{render_image, Gpu, Image, OFFSCREEN_FORMAT};
+use super::overlay::Overlay;
+use crate::app::session::Session;
+use crate::geometry::mesh::Aabb;
+use crate::haptics::HapticScene;
+use crate::math::Point;
+
+/// The part's bounding box in the machine frame (of its posed corners).
+pub fn machine_aabb(scene: &HapticScene) -> Aabb {
+    let bb = scene.part.aabb();
+    let corners: Vec<Point> = (0..8)
+        .map(|i| {
+            scene.part_pose
+                * Point::new(
+                    if i & 1 == 0 { bb.min.x } else { bb.max.x },
+                    if i & 2 == 0 { bb.min.y } else { bb.max.y },
+                    if i & 4 == 0 { bb.min.z } else { bb.max.z },
+                )
+        })
+        .collect();
+    Aabb::from_points(corners.iter()).unwrap_or(bb)
+}
+
+/// A camera looking from `view` and fitted to the part for a `size` frame.
+pub fn framed_camera(scene: &HapticScene, view: ViewPreset, size: [u32; 2]) -> Camera {
+    let mut cam = Camera::default();
+    cam.set_preset(view);
+    cam.fit(&machine_aabb(scene), size[0] as f64 / size[1].max(1) as f64);
+    cam
+}
+
+/// What `hvcmm render` did.
+#[derive(Clone, Debug)]
+pub struct ShotReport {
+    pub adapter: String,
+    pub triangles: usize,
+    /// Time of the first frame (includes pipeline warm-up), ms.
+    pub first_frame_ms: f64,
+    /// Median of the following frames' times (render + readback), ms.
+    pub frame_ms: f64,
+    pub camera: Camera,
+}
+
+/// Options of one shot.
+#[derive(Clone, Copy, Debug)]
+pub struct ShotOptions {
+    pub view: ViewPreset,
+    pub size: [u32; 2],
+    pub shading: Shading,
+    /// Run the swept path check first, so the path is coloured clear / colliding.
+    pub check: bool,
+    /// Frames to time after the first (0: just one frame).
+    pub repeat: usize,
+}
+
+/// The camera and overlay of a session's picture, probe above the first OP.
+pub fn session_view(session: &Session, view: ViewPreset, size: [u32; 2]) -> (Camera, Overlay) {
+    let cam = framed_camera(&session.scene, view, size);
+    let overlay = session.overlay(Some(session.default_tip()));
+    (cam, overlay)
+}
+
+/// Renders `session` offscreen.
+pub fn render_session(
+    gpu: &Gpu,
+    session: &Session,
+    opts: &ShotOptions,
+) -> Result<(Image, ShotReport)> {
+    let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+    renderer.shading = opts.shading;
+    renderer.set_part(&gpu.device, session.scene.part.mesh());
+    let (cam, overlay) = session_view(session, opts.view, opts.size);
+    let t0 = Instant::now();
+    let image = render_image(gpu, &mut renderer, &cam, &overlay, opts.size)?;
+    let first_frame_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let mut times = Vec::with_capacity(opts.repeat);
+    for _ in 0..opts.repeat {
+        let t = Instant::now();
+        render_image(gpu, &mut renderer, &cam, &overlay, opts.size)?;
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    times.sort_by(f64::total_cmp);
+    let frame_ms = times
+        .get(times.len() / 2)
+        .copied()
+        .unwrap_or(first_frame_ms);
+    Ok((
+        image,
+        ShotReport {
+            adapter: gpu.describe(),
+            triangles: session.scene.part.triangle_count(),
+            first_frame_ms,
+            frame_ms,
+            camera: cam,
+        },
+    ))
+}
+
+/// `hvcmm render`: opens a plan or a part, renders it and writes the PNG.
+pub fn render_file(input: &Path, out: &Path, opts: &ShotOptions) -> Result<ShotReport> {
+    let mut session = Session::open(input)?;
+    if opts.check {
+        session.check_path();
+    }
+    let gpu = Gpu::headless()?;
+    let (image, report) = render_session(&gpu, &session, opts)?;
+    image.write_png(out)?;
+    Ok(report)
+}
+
+/// Parses "1280x800".
+pub fn parse_size(s: &str) -> Result<[u32; 2], String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("size '{s}' should look like 1280x800"))?;
+    let n = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|n| (1..=8192).contains(n))
+            .ok_or_else(|| format!("size '{s}': each side must be 1..=8192 pixels"))
+    };
+    Ok([n(w)?, n(h)?])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_and_bad_ones_say_why() {
+        assert_eq!(parse_size("1280x800"), Ok([1280, 800]));
+        assert_eq!(parse_size("64X48"), Ok([64, 48]));
+        for bad in ["1280", "0x10", "10x", "axb", "9000x10"] {
+            assert!(parse_size(bad).is_err(), "{bad}");
+        }
+    }
+}

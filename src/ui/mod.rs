@@ -1,0 +1,115 @@
+//! The egui panels of the window: a side panel (part, probe, plan, path, files), a status
+//! bar, and the 3D viewport's mouse handling (orbit, pan, zoom, click to capture) with the
+//! MP sequence labels painted over the scene.
+
+pub mod panels;
+
+use egui::{Panel, PointerButton, Sense, Ui};
+
+use crate::app::editor::Editor;
+use crate::render::Camera;
+
+/// What the status bar shows besides the editor's own state.
+#[derive(Clone, Debug, Default)]
+pub struct StatusInfo {
+    /// The graphics adapter ("llvmpipe on Vulkan").
+    pub adapter: String,
+    /// Mean frame time, ms.
+    pub frame_ms: f64,
+}
+
+/// Lays out one frame of the UI. `view` is the window size in physical pixels and
+/// `ppp` egui's pixels per point.
+pub fn draw(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32, status: &StatusInfo) {
+    Panel::bottom("status").show(ui, |ui| {
+        ui.horizontal(|ui| {
+            ui.label(format!(
+                "servo: mouse stylus, 1 kHz ticks per click | device: mouse | contact: {} | {} | {:.1} ms/frame",
+                ed.contact, status.adapter, status.frame_ms
+            ));
+            if let Some(b) = &ed.busy {
+                ui.spinner();
+                ui.label(b.as_str());
+            }
+            ui.label(ed.message.as_str());
+        });
+    });
+    Panel::left("panels")
+        .resizable(true)
+        .default_size(360.0)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                ui.heading("HVCMM");
+                egui::CollapsingHeader::new("Part")
+                    .default_open(true)
+                    .show(ui, |ui| panels::part_panel(ui, ed, view));
+                egui::CollapsingHeader::new("Probe")
+                    .default_open(true)
+                    .show(ui, |ui| panels::probe_panel(ui, ed));
+                egui::CollapsingHeader::new("Plan")
+                    .default_open(true)
+                    .show(ui, |ui| panels::plan_panel(ui, ed));
+                egui::CollapsingHeader::new("Path")
+                    .default_open(true)
+                    .show(ui, |ui| panels::path_panel(ui, ed));
+                egui::CollapsingHeader::new("Files")
+                    .default_open(true)
+                    .show(ui, |ui| panels::files_panel(ui, ed));
+            });
+        });
+    egui::CentralPanel::no_frame().show(ui, |ui| viewport(ui, ed, view, ppp));
+}
+
+/// The 3D view's input and labels (the scene itself is drawn under the UI by the renderer).
+fn viewport(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32) {
+    let rect = ui.max_rect();
+    let resp = ui.allocate_rect(rect, Sense::click_and_drag());
+    let px = |p: egui::Pos2| (p.x as f64 * ppp as f64, p.y as f64 * ppp as f64);
+    let d = resp.drag_delta();
+    let (dx, dy) = (d.x as f64 * ppp as f64, d.y as f64 * ppp as f64);
+    if resp.dragged_by(PointerButton::Primary) {
+        ed.camera.orbit(dx, dy);
+    } else if resp.dragged_by(PointerButton::Secondary) || resp.dragged_by(PointerButton::Middle) {
+        ed.camera.pan(dx, dy, view[1] as f64);
+    }
+    if resp.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y) as f64;
+        if scroll != 0.0 {
+            ed.camera.zoom((-scroll * 0.002).exp());
+        }
+    }
+    match resp.hover_pos() {
+        Some(p) if !resp.dragged() => {
+            let (x, y) = px(p);
+            ed.hover(x, y, view[0], view[1]);
+        }
+        None => ed.hover_tip = None,
+        _ => {}
+    }
+    if resp.clicked() {
+        if let Some(p) = resp.interact_pointer_pos() {
+            let (x, y) = px(p);
+            ed.click(x, y, view[0], view[1]);
+        }
+    }
+    paint_labels(ui, &ed.camera, ed, view, ppp);
+}
+
+/// MP sequence numbers next to their markers.
+fn paint_labels(ui: &Ui, cam: &Camera, ed: &Editor, view: [u32; 2], ppp: f32) {
+    let Some(s) = &ed.session else { return };
+    let painter = ui.painter();
+    for (k, m) in s.plan.points.iter().enumerate() {
+        let p = s.scene.part_pose * m.offset_point;
+        if let Some([x, y, _]) = cam.project(&p, view[0], view[1]) {
+            let pos = egui::pos2(x as f32 / ppp + 6.0, y as f32 / ppp - 6.0);
+            painter.text(
+                pos,
+                egui::Align2::LEFT_BOTTOM,
+                format!("{}", k + 1),
+                egui::FontId::proportional(14.0),
+                egui::Color32::WHITE,
+            );
+        }
+    }
+}

@@ -1,0 +1,309 @@
+//! The side panel's sections: part, probe, plan table, path, files.
+
+use std::path::PathBuf;
+
+use egui::Ui;
+
+use crate::app::editor::Editor;
+use crate::geometry::Units;
+use crate::machine::head::{A_RANGE_DEG, B_RANGE_DEG, INDEX_STEP_DEG};
+use crate::machine::{Catalog, HeadAngles};
+use crate::plan::label;
+use crate::render::{SegmentStatus, Shading, ViewPreset};
+
+/// Part: open, units, pose, shading.
+pub fn part_panel(ui: &mut Ui, ed: &mut Editor, view: [u32; 2]) {
+    ui.horizontal(|ui| {
+        ui.label("file");
+        ui.text_edit_singleline(&mut ed.open_field);
+    });
+    ui.horizontal(|ui| {
+        egui::ComboBox::from_id_salt("units")
+            .selected_text(ed.units.to_string())
+            .show_ui(ui, |ui| {
+                for u in [Units::Mm, Units::Cm, Units::M, Units::In] {
+                    ui.selectable_value(&mut ed.units, u, u.to_string());
+                }
+            });
+        let busy = ed.busy.is_some();
+        if ui
+            .add_enabled(!busy, egui::Button::new("Open part or plan"))
+            .clicked()
+        {
+            let path = PathBuf::from(ed.open_field.trim());
+            ed.open_in_background(&path);
+        }
+    });
+    let Some(s) = &mut ed.session else { return };
+    ui.label(format!(
+        "{} triangles, {} warnings",
+        s.scene.part.triangle_count(),
+        s.warnings.len()
+    ));
+    let mut pose = s.plan.part.pose;
+    let mut changed = false;
+    ui.label("pose: translate (mm), rotate (°, X then Y then Z)");
+    ui.horizontal(|ui| {
+        for k in 0..3 {
+            changed |= ui
+                .add(egui::DragValue::new(&mut pose.translation[k]).speed(1.0))
+                .changed();
+        }
+    });
+    ui.horizontal(|ui| {
+        for k in 0..3 {
+            changed |= ui
+                .add(
+                    egui::DragValue::new(&mut pose.rotation[k])
+                        .speed(1.0)
+                        .range(-180.0..=180.0),
+                )
+                .changed();
+        }
+    });
+    if ui.button("Reset: resting on the table").clicked() {
+        pose = Default::default();
+        changed = true;
+    }
+    if changed {
+        s.set_pose(pose);
+        ed.plan_edited();
+    }
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut ed.shading, Shading::Smooth, "smooth");
+        ui.selectable_value(&mut ed.shading, Shading::Flat, "flat");
+        for p in ViewPreset::ALL {
+            if ui.button(p.name()).clicked() {
+                ed.view(p, view[0], view[1]);
+            }
+        }
+        if ui.button("fit").clicked() {
+            ed.fit(view[0], view[1]);
+        }
+    });
+}
+
+/// Probe: catalog entries and A/B head angles in 7.5° steps.
+pub fn probe_panel(ui: &mut Ui, ed: &mut Editor) {
+    let Some(s) = &mut ed.session else { return };
+    let catalog = Catalog::bundled();
+    let p = s.plan.probe.clone();
+    let (mut probe, mut stylus, mut ext, mut head) = (p.probe, p.stylus, p.extension, p.head);
+    let mut changed = false;
+    let mut combo = |ui: &mut Ui, id: &str, value: &mut String, names: Vec<String>| {
+        egui::ComboBox::from_id_salt(id.to_string())
+            .selected_text(value.clone())
+            .show_ui(ui, |ui| {
+                for n in names {
+                    changed |= ui.selectable_value(value, n.clone(), n).changed();
+                }
+            });
+    };
+    ui.horizontal(|ui| {
+        ui.label("probe");
+        combo(
+            ui,
+            "probe",
+            &mut probe,
+            catalog.probes.iter().map(|p| p.name.clone()).collect(),
+        );
+    });
+    ui.horizontal(|ui| {
+        ui.label("stylus");
+        combo(
+            ui,
+            "stylus",
+            &mut stylus,
+            catalog.styli.iter().map(|p| p.name.clone()).collect(),
+        );
+    });
+    ui.horizontal(|ui| {
+        ui.label("extension");
+        let mut e = ext.clone().unwrap_or_else(|| "none".into());
+        let mut names = vec!["none".to_string()];
+        names.extend(catalog.extensions.iter().map(|p| p.name.clone()));
+        combo(ui, "extension", &mut e, names);
+        ext = (e != "none").then_some(e);
+    });
+    ui.horizontal(|ui| {
+        ui.label("A");
+        changed |= ui
+            .add(
+                egui::DragValue::new(&mut head.a)
+                    .range(A_RANGE_DEG.0..=A_RANGE_DEG.1)
+                    .speed(INDEX_STEP_DEG)
+                    .suffix("°"),
+            )
+            .changed();
+        ui.label("B");
+        changed |= ui
+            .add(
+                egui::DragValue::new(&mut head.b)
+                    .range(B_RANGE_DEG.0..=B_RANGE_DEG.1)
+                    .speed(INDEX_STEP_DEG)
+                    .suffix("°"),
+            )
+            .changed();
+    });
+    if changed {
+        let snap = |v: f64| (v / INDEX_STEP_DEG).round() * INDEX_STEP_DEG;
+        let head = HeadAngles {
+            a: snap(head.a),
+            b: snap(head.b),
+        };
+        match s.set_probe(&probe, &stylus, ext.as_deref(), head) {
+            Ok(()) => ed.plan_edited(),
+            Err(e) => ed.message = format!("probe: {e:#}"),
+        }
+    }
+}
+
+/// The MP table: sequence, coordinates, normal, status; delete and reorder.
+pub fn plan_panel(ui: &mut Ui, ed: &mut Editor) {
+    let Some(s) = &mut ed.session else { return };
+    let mut approach = s.plan.approach;
+    let mut approach_changed = false;
+    ui.horizontal(|ui| {
+        ui.label("approach");
+        if ui
+            .add(
+                egui::DragValue::new(&mut approach)
+                    .range(0.1..=500.0)
+                    .suffix(" mm"),
+            )
+            .changed()
+        {
+            s.plan.approach = approach;
+            approach_changed = true;
+            for m in &mut s.plan.points {
+                m.offset_point = m.point + m.normal * approach;
+            }
+        }
+    });
+    ui.label("click the part to add a measuring point");
+    let mut action: Option<(usize, i32)> = None;
+    egui::Grid::new("mp table").striped(true).show(ui, |ui| {
+        for h in ["MP", "x", "y", "z", "normal", "approach", ""] {
+            ui.strong(h);
+        }
+        ui.end_row();
+        for (k, m) in s.plan.points.iter().enumerate() {
+            ui.label(label(k + 1));
+            for c in 0..3 {
+                ui.label(format!("{:.3}", m.point[c]));
+            }
+            ui.label(format!(
+                "{:.2} {:.2} {:.2}",
+                m.normal.x, m.normal.y, m.normal.z
+            ));
+            let st = s.approach_status.get(k).copied().unwrap_or_default();
+            ui.colored_label(status_color(st), status_name(st));
+            ui.horizontal(|ui| {
+                if ui.small_button("▲").clicked() {
+                    action = Some((k, -1));
+                }
+                if ui.small_button("▼").clicked() {
+                    action = Some((k, 1));
+                }
+                if ui.small_button("✖").clicked() {
+                    action = Some((k, 0));
+                }
+            });
+            ui.end_row();
+        }
+    });
+    let delete = ui.input(|i| i.key_pressed(egui::Key::Delete)) && !s.plan.points.is_empty();
+    let n = s.plan.points.len();
+    let edited = match action {
+        Some((k, 0)) => s.plan.remove_measuring_point(k + 1).is_some(),
+        Some((k, d)) => {
+            let j = k as i64 + d as i64;
+            if j >= 0 && (j as usize) < n {
+                s.plan.points.swap(k, j as usize);
+                true
+            } else {
+                false
+            }
+        }
+        None if delete => s.plan.remove_measuring_point(n).is_some(),
+        None => false,
+    };
+    if edited || approach_changed {
+        ed.plan_edited();
+    }
+}
+
+fn status_name(s: SegmentStatus) -> &'static str {
+    match s {
+        SegmentStatus::Unchecked => "unchecked",
+        SegmentStatus::Clear => "clear",
+        SegmentStatus::Colliding => "colliding",
+    }
+}
+
+fn status_color(s: SegmentStatus) -> egui::Color32 {
+    let [r, g, b, _] = s.color();
+    egui::Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
+}
+
+/// The path: check (swept, whole assembly) and per-segment status.
+pub fn path_panel(ui: &mut Ui, ed: &mut Editor) {
+    let busy = ed.busy.is_some();
+    let Some(s) = &ed.session else { return };
+    let n = s.plan.points.len();
+    ui.label(format!(
+        "guiding path: {n} OPs linked in sequence, {} segments",
+        n.saturating_sub(1)
+    ));
+    for (k, st) in s.leg_status.iter().enumerate() {
+        ui.colored_label(
+            status_color(*st),
+            format!("OP{} → OP{}: {}", k + 1, k + 2, status_name(*st)),
+        );
+    }
+    if let Some(c) = &s.collision {
+        ui.label(format!(
+            "first collision at ({:.2}, {:.2}, {:.2})",
+            c.x, c.y, c.z
+        ));
+    }
+    if ui
+        .add_enabled(!busy && n > 0, egui::Button::new("Check path"))
+        .clicked()
+    {
+        ed.check_in_background();
+    }
+}
+
+/// Files: save / open the project, export DMIS.
+pub fn files_panel(ui: &mut Ui, ed: &mut Editor) {
+    let save = ui.input(|i| i.modifiers.command && i.key_pressed(egui::Key::S));
+    ui.horizontal(|ui| {
+        ui.text_edit_singleline(&mut ed.save_field);
+        if (ui.button("Save plan").clicked() || save) && ed.session.is_some() {
+            let path = PathBuf::from(ed.save_field.trim());
+            if let Some(s) = &mut ed.session {
+                ed.message = match s.save(&path) {
+                    Ok(()) => format!("saved {}", path.display()),
+                    Err(e) => format!("cannot save: {e:#}"),
+                };
+            }
+        }
+    });
+    if ui.button("Open this plan").clicked() {
+        let path = PathBuf::from(ed.save_field.trim());
+        ed.open_in_background(&path);
+    }
+    ui.horizontal(|ui| {
+        ui.text_edit_singleline(&mut ed.dmis_field);
+        if ui.button("Export DMIS").clicked() {
+            if let Some(s) = &ed.session {
+                let path = PathBuf::from(ed.dmis_field.trim());
+                ed.message = match s.export_dmis(&path) {
+                    Ok(()) => format!("wrote {}", path.display()),
+                    Err(e) => format!("cannot export: {e:#}"),
+                };
+            }
+        }
+    });
+}

@@ -1,0 +1,171 @@
+//! Offscreen render of a known plan on the bundled sample part: the part, the markers and
+//! the path colours must appear where the camera projects them (pixels checked at computed
+//! screen positions, no golden image). Needs a graphics adapter (lavapipe in CI); without
+//! one the test prints a note and passes, unless HVCMM_REQUIRE_GPU is set.
+
+use hvcmm::app::session::{sample_part_path, Session};
+use hvcmm::app::stylus::click_capture;
+use hvcmm::geometry::Units;
+use hvcmm::math::{Point, Vector};
+use hvcmm::plan::capture::ClickOutcome;
+use hvcmm::render::shot::{machine_aabb, render_session, session_view, ShotOptions};
+use hvcmm::render::{Gpu, Image, SegmentStatus, Shading, ViewPreset};
+
+fn gpu_or_skip() -> Option<Gpu> {
+    match Gpu::headless() {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var_os("HVCMM_REQUIRE_GPU").is_none() => {
+            eprintln!("note: render test skipped, no adapter: {e}");
+            None
+        }
+        Err(e) => panic!("HVCMM_REQUIRE_GPU is set but: {e}"),
+    }
+}
+
+/// A plan of three MPs captured by mouse-stylus clicks straight down onto the part's top
+/// faces, spread across it.
+fn known_plan() -> Session {
+    let mut s = Session::open_part(&sample_part_path(), Units::Mm).unwrap();
+    let bb = machine_aabb(&s.scene);
+    let (c, e) = (bb.center(), bb.extents());
+    for fx in [-0.3, 0.0, 0.3] {
+        let origin = Point::new(c.x + fx * e.x, c.y - fx * 0.5 * e.y, bb.max.z + 300.0);
+        let (outcome, _) = click_capture(&mut s.scene, &mut s.plan, &origin, &-Vector::z())
+            .expect("the ray hits the part");
+        assert!(matches!(outcome, ClickOutcome::Captured(_)), "{outcome:?}");
+    }
+    s.reset_status();
+    s
+}
+
+/// Whether any pixel within `r` of (x, y) satisfies `pred`.
+fn near(img: &Image, at: [f64; 3], r: i64, pred: impl Fn([u8; 4]) -> bool) -> bool {
+    let (x, y) = (at[0].round() as i64, at[1].round() as i64);
+    (-r..=r).any(|dy| (-r..=r).any(|dx| img.pixel(x + dx, y + dy).is_some_and(&pred)))
+}
+
+fn rgb(p: [u8; 4]) -> (i32, i32, i32) {
+    (p[0] as i32, p[1] as i32, p[2] as i32)
+}
+
+#[test]
+fn a_known_plan_shows_part_markers_and_path_colours_where_they_project() {
+    let Some(gpu) = gpu_or_skip() else { return };
+    let mut s = known_plan();
+    // The real swept check: three OPs above top faces link clear.
+    s.check_path();
+    assert_eq!(
+        s.leg_status,
+        vec![SegmentStatus::Clear; 2],
+        "{:?}",
+        s.leg_status
+    );
+    // Mark the second leg colliding to see both colours in one shot.
+    s.leg_status[1] = SegmentStatus::Colliding;
+    let size = [640, 400];
+    for (view, shading) in [
+        (ViewPreset::Iso, Shading::Smooth),
+        (ViewPreset::Top, Shading::Flat),
+    ] {
+        let opts = ShotOptions {
+            view,
+            size,
+            shading,
+            check: false,
+            repeat: 0,
+        };
+        let (img, report) = render_session(&gpu, &s, &opts).unwrap();
+        let (cam, _) = session_view(&s, view, size);
+        assert_eq!(cam, report.camera);
+        let pose = s.scene.part_pose;
+        let proj = |p: Point| cam.project(&(pose * p), size[0], size[1]).unwrap();
+        let pts = &s.plan.points;
+        // The background far from everything.
+        let bg = rgb(img.pixel(2, 2).unwrap());
+        assert!(bg.0 < 30 && bg.1 < 30 && bg.2 < 40, "background {bg:?}");
+        // MP 2 and 3 markers: orange.
+        for m in &pts[1..] {
+            let ok = near(&img, proj(m.point), 2, |p| {
+                let (r, g, b) = rgb(p);
+                r > 150 && r > g + 40 && g > b + 20
+            });
+            assert!(ok, "{view:?}: MP marker missing at {:?}", proj(m.point));
+        }
+        // OP 3 marker: blue.
+        let op = proj(pts[2].offset_point);
+        assert!(
+            near(&img, op, 2, |p| {
+                let (r, _g, b) = rgb(p);
+                b > 150 && b > r + 60
+            }),
+            "{view:?}: OP marker missing at {op:?}"
+        );
+        // Leg 1 clear (green), leg 2 colliding (red), at their midpoints.
+        let mid = |k: usize| {
+            let (a, b) = (pts[k].offset_point, pts[k + 1].offset_point);
+            proj(Point::from((a.coords + b.coords) * 0.5))
+        };
+        assert!(
+            near(&img, mid(0), 2, |p| {
+                let (r, g, b) = rgb(p);
+                g > 150 && g > r + 80 && g > b + 80
+            }),
+            "{view:?}: green leg missing at {:?}",
+            mid(0)
+        );
+        assert!(
+            near(&img, mid(1), 2, |p| {
+                let (r, g, b) = rgb(p);
+                r > 150 && g < 80 && b < 80
+            }),
+            "{view:?}: red leg missing at {:?}",
+            mid(1)
+        );
+        // The part: where the camera ray through a pixel hits the part (same matrices),
+        // the pixel is lit grey-blue; markers, lines and the probe cover only a few.
+        let (mut hits, mut grey) = (0, 0);
+        for py in (0..size[1]).step_by(12) {
+            for px in (0..size[0]).step_by(12) {
+                let (o, d) = cam.ray(px as f64, py as f64, size[0], size[1]);
+                let (o, d) = (s.scene.part_pose_inv * o, s.scene.part_pose_inv * (d * 1e5));
+                if s.scene.part.cast_sphere(&o, &d, 0.0).is_none() {
+                    continue;
+                }
+                hits += 1;
+                let (r, g, b) = rgb(img.pixel(px as i64, py as i64).unwrap());
+                let spread = r.max(g).max(b) - r.min(g).min(b);
+                if b > 45 && spread < 70 && b >= r {
+                    grey += 1;
+                }
+            }
+        }
+        assert!(
+            hits > 100,
+            "{view:?}: the part covers only {hits} sample pixels"
+        );
+        assert!(
+            grey * 10 >= hits * 8,
+            "{view:?}: {grey} of {hits} part pixels look like the part"
+        );
+    }
+}
+
+#[test]
+fn a_part_file_renders_to_a_png_through_the_cli_path() {
+    let Some(_gpu) = gpu_or_skip() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("shot.png");
+    let opts = ShotOptions {
+        view: ViewPreset::Front,
+        size: [320, 200],
+        shading: Shading::Smooth,
+        check: false,
+        repeat: 1,
+    };
+    let report = hvcmm::render::shot::render_file(&sample_part_path(), &out, &opts).unwrap();
+    assert!(report.triangles > 0 && report.frame_ms > 0.0);
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
+    let reader = decoder.read_info().unwrap();
+    let info = reader.info();
+    assert_eq!((info.width, info.height), (320, 200));
+}

@@ -1,0 +1,159 @@
+//! The real application under Xvfb: `hvcmm --exit-after-frames N` opens its window on the
+//! bundled sample part; once it reports ready, the X screen is captured with ImageMagick's
+//! `import` and the part must show where the camera projects it. Skips with a note when
+//! Xvfb or `import` is missing, unless HVCMM_REQUIRE_GPU is set.
+
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use hvcmm::app::session::{sample_part_path, Session};
+use hvcmm::geometry::Units;
+use hvcmm::render::shot::framed_camera;
+use hvcmm::render::ViewPreset;
+
+fn have(tool: &str) -> bool {
+    Command::new("sh")
+        .args(["-c", &format!("command -v {tool}")])
+        .stdout(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// Kills and reaps a child we started, on drop.
+struct Reap(Child);
+impl Drop for Reap {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn read_png(path: &Path) -> (u32, u32, Vec<u8>, usize) {
+    let decoder = png::Decoder::new(BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    (info.width, info.height, buf, channels)
+}
+
+#[test]
+fn the_window_opens_on_the_sample_part_and_shows_it() {
+    let required = std::env::var_os("HVCMM_REQUIRE_GPU").is_some();
+    if !(have("Xvfb") && have("import")) {
+        assert!(
+            !required,
+            "HVCMM_REQUIRE_GPU is set but Xvfb or import is missing"
+        );
+        eprintln!("note: window test skipped: Xvfb and ImageMagick's import are needed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let display = format!(":{}", 50 + std::process::id() % 200);
+    let runtime = dir.path().join("xdg");
+    std::fs::create_dir(&runtime).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
+    }
+    let xvfb = Reap(
+        Command::new("Xvfb")
+            .args([
+                display.as_str(),
+                "-screen",
+                "0",
+                "1600x1000x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("Xvfb starts"),
+    );
+    let socket = format!("/tmp/.X11-unix/X{}", &display[1..]);
+    let t0 = Instant::now();
+    while !Path::new(&socket).exists() && t0.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let mut app = Reap(
+        Command::new(env!("CARGO_BIN_EXE_hvcmm"))
+            .args(["--exit-after-frames", "100000"])
+            .env("DISPLAY", &display)
+            .env("XDG_RUNTIME_DIR", &runtime)
+            .env(
+                "WGPU_BACKEND",
+                std::env::var("WGPU_BACKEND").unwrap_or("vulkan".into()),
+            )
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("hvcmm starts"),
+    );
+    let stdout = app.0.stdout.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let ready = loop {
+        match rx.recv_timeout(Duration::from_secs(120)) {
+            Ok(line) if line.contains("window ready") => break Some(line),
+            Ok(_) => continue,
+            Err(_) => break None,
+        }
+    };
+    let Some(ready) = ready else {
+        let _ = app.0.kill();
+        let mut err = String::new();
+        if let Some(mut e) = app.0.stderr.take() {
+            use std::io::Read;
+            let _ = e.read_to_string(&mut err);
+        }
+        if !required && (err.contains("adapter") || err.contains("surface")) {
+            eprintln!("note: window test skipped, no adapter for the window: {err}");
+            return;
+        }
+        panic!("the window never became ready: {err}");
+    };
+    // "hvcmm: window ready: frame 3 at X,Y size WxH on ..."
+    let nums: Vec<i64> = ready
+        .split(|c: char| !c.is_ascii_digit() && c != '-')
+        .filter_map(|t| t.parse().ok())
+        .collect();
+    let (wx, wy, w, h) = (nums[1], nums[2], nums[3] as u32, nums[4] as u32);
+    // Let a few more frames land, then take the screenshot.
+    std::thread::sleep(Duration::from_millis(500));
+    let shot = dir.path().join("window.png");
+    let st = Command::new("import")
+        .args(["-display", &display, "-window", "root"])
+        .arg(&shot)
+        .status()
+        .unwrap();
+    assert!(st.success(), "import failed");
+    drop(app);
+    drop(xvfb);
+    let (sw, _sh, buf, ch) = read_png(&shot);
+    let pixel = |x: i64, y: i64| {
+        let i = ((y * sw as i64 + x) as usize) * ch;
+        (buf[i] as i32, buf[i + 1] as i32, buf[i + 2] as i32)
+    };
+    // Where the window's camera (fitted to the part, iso) puts the part's centre.
+    let s = Session::open_part(&sample_part_path(), Units::Mm).unwrap();
+    let cam = framed_camera(&s.scene, ViewPreset::Iso, [w, h]);
+    let bb = hvcmm::render::shot::machine_aabb(&s.scene);
+    let c = cam.project(&bb.center(), w, h).unwrap();
+    let (cx, cy) = (wx + c[0] as i64, wy + c[1] as i64);
+    let hit = (-4..=4).any(|d| {
+        let (r, g, b) = pixel(cx + d * 3, cy);
+        b > 45 && b >= r && (r.max(g).max(b) - r.min(g).min(b)) < 70
+    });
+    assert!(hit, "no part colour at {cx},{cy}: {:?}", pixel(cx, cy));
+    // Far right edge of the window, mid-height: background or the dark table, not the part.
+    let (r, g, b) = pixel(wx + w as i64 - 3, wy + 5);
+    assert!(r < 60 && g < 60 && b < 70, "corner {r},{g},{b}");
+}
