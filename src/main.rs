@@ -54,9 +54,9 @@ enum Command {
         /// WIDTHxHEIGHT in pixels.
         #[arg(long, default_value = "1280x800", value_parser = hvcmm::render::shot::parse_size)]
         size: [u32; 2],
-        /// Flat shading (default smooth).
+        /// Smooth shading (default flat, which suits CAD parts' sharp edges).
         #[arg(long)]
-        flat: bool,
+        smooth: bool,
         /// Check the path first (swept, whole assembly) to colour it by status.
         #[arg(long)]
         check: bool,
@@ -98,7 +98,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
             view,
             size,
-            flat,
+            smooth,
             check,
             repeat,
         }) => {
@@ -106,7 +106,7 @@ fn run(cli: Cli) -> Result<()> {
             let opts = shot::ShotOptions {
                 view,
                 size,
-                shading: if flat { Shading::Flat } else { Shading::Smooth },
+                shading: if smooth { Shading::Smooth } else { Shading::Flat },
                 check,
                 repeat,
             };

@@ -65,7 +65,7 @@ fn a_known_plan_shows_part_markers_and_path_colours_where_they_project() {
     let size = [640, 400];
     for (view, shading) in [
         (ViewPreset::Iso, Shading::Smooth),
-        (ViewPreset::Top, Shading::Flat),
+        (ViewPreset::Front, Shading::Flat),
     ] {
         let opts = ShotOptions {
             view,
@@ -75,14 +75,18 @@ fn a_known_plan_shows_part_markers_and_path_colours_where_they_project() {
             repeat: 0,
         };
         let (img, report) = render_session(&gpu, &s, &opts).unwrap();
+        if let Some(dir) = std::env::var_os("HVCMM_SHOT_DIR") {
+            img.write_png(&std::path::Path::new(&dir).join(format!("{view:?}.png")))
+                .unwrap();
+        }
         let (cam, _) = session_view(&s, view, size);
         assert_eq!(cam, report.camera);
         let pose = s.scene.part_pose;
         let proj = |p: Point| cam.project(&(pose * p), size[0], size[1]).unwrap();
         let pts = &s.plan.points;
-        // The background far from everything.
+        // The corner shows the table or the background: dark and neutral.
         let bg = rgb(img.pixel(2, 2).unwrap());
-        assert!(bg.0 < 30 && bg.1 < 30 && bg.2 < 40, "background {bg:?}");
+        assert!(bg.0 < 110 && bg.1 < 110 && bg.2 < 120, "corner {bg:?}");
         // MP 2 and 3 markers: orange.
         for m in &pts[1..] {
             let ok = near(&img, proj(m.point), 2, |p| {
@@ -134,7 +138,7 @@ fn a_known_plan_shows_part_markers_and_path_colours_where_they_project() {
                 hits += 1;
                 let (r, g, b) = rgb(img.pixel(px as i64, py as i64).unwrap());
                 let spread = r.max(g).max(b) - r.min(g).min(b);
-                if b > 45 && spread < 70 && b >= r {
+                if b > bg.2 + 40 && spread < 70 && b >= r {
                     grey += 1;
                 }
             }

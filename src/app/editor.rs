@@ -61,7 +61,7 @@ impl Editor {
         Editor {
             session: None,
             camera: Camera::default(),
-            shading: Shading::Smooth,
+            shading: Shading::Flat,
             hover_tip: None,
             rest_tip: None,
             contact: "none",
