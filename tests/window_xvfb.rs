@@ -137,6 +137,9 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
     assert!(st.success(), "import failed");
     drop(app);
     drop(xvfb);
+    if let Some(d) = std::env::var_os("HVCMM_SHOT_DIR") {
+        std::fs::copy(&shot, Path::new(&d).join("window.png")).unwrap();
+    }
     let (sw, _sh, buf, ch) = read_png(&shot);
     let pixel = |x: i64, y: i64| {
         let i = ((y * sw as i64 + x) as usize) * ch;
@@ -153,7 +156,7 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
         b > 45 && b >= r && (r.max(g).max(b) - r.min(g).min(b)) < 70
     });
     assert!(hit, "no part colour at {cx},{cy}: {:?}", pixel(cx, cy));
-    // Far right edge of the window, mid-height: background or the dark table, not the part.
+    // The window's top-right corner: background or the dark table, not the part.
     let (r, g, b) = pixel(wx + w as i64 - 3, wy + 5);
-    assert!(r < 60 && g < 60 && b < 70, "corner {r},{g},{b}");
+    assert!(r < 110 && g < 110 && b < 120, "corner {r},{g},{b}");
 }

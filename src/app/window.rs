@@ -108,6 +108,7 @@ struct App {
     frame_times: Vec<f64>,
     last: Option<Instant>,
     announced: bool,
+    pending_free: Vec<egui::TextureId>,
     error: Option<anyhow::Error>,
 }
 
@@ -146,12 +147,19 @@ impl App {
             .handle_platform_output(&g.window, out.platform_output);
         let ppp = out.pixels_per_point;
         let prims = g.ctx.tessellate(out.shapes, ppp);
-        for (id, deltas) in &out.textures_delta.set {
-            for delta in deltas {
+        // Apply the texture changes now; frees wait until this frame has been submitted
+        // (done at the start of the next frame), as the frame may still use them.
+        let mut td = out.textures_delta;
+        for (id, deltas) in td.set.drain() {
+            for delta in &deltas {
                 g.egui_renderer
-                    .update_texture(&g.device, &g.queue, *id, delta);
+                    .update_texture(&g.device, &g.queue, id, delta);
             }
         }
+        for id in std::mem::take(&mut self.pending_free) {
+            g.egui_renderer.free_texture(&id);
+        }
+        self.pending_free.extend(td.free.drain());
         let frame = match g.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f)
             | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
@@ -206,9 +214,6 @@ impl App {
         }
         g.queue.submit(cmds.into_iter().chain([enc.finish()]));
         g.queue.present(frame);
-        for id in &out.textures_delta.free {
-            g.egui_renderer.free_texture(id);
-        }
         let now = Instant::now();
         if let Some(last) = self.last {
             self.frame_times.push((now - last).as_secs_f64() * 1e3);
@@ -287,6 +292,7 @@ pub fn run_window(opts: WindowOptions) -> Result<()> {
         frame_times: Vec::new(),
         last: None,
         announced: false,
+        pending_free: Vec::new(),
         error: None,
     };
     el.run_app(&mut app)
