@@ -106,7 +106,11 @@ fn run(cli: Cli) -> Result<()> {
             let opts = shot::ShotOptions {
                 view,
                 size,
-                shading: if smooth { Shading::Smooth } else { Shading::Flat },
+                shading: if smooth {
+                    Shading::Smooth
+                } else {
+                    Shading::Flat
+                },
                 check,
                 repeat,
             };

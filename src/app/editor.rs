@@ -16,7 +16,7 @@ use crate::render::{Camera, SegmentStatus, Shading, ViewPreset};
 
 /// A finished background job.
 enum Done {
-    Opened(PathBuf, Result<(Session, PartMeshData), String>),
+    Opened(PathBuf, Result<Box<(Session, PartMeshData)>, String>),
     Checked {
         generation: u64,
         result: (Vec<SegmentStatus>, Vec<SegmentStatus>, Option<Point>),
@@ -97,7 +97,7 @@ impl Editor {
             let result = opened
                 .map(|s| {
                     let data = PartMeshData::from_mesh(s.scene.part.mesh());
-                    (s, data)
+                    Box::new((s, data))
                 })
                 .map_err(|e| format!("{e:#}"));
             let _ = tx.send(Done::Opened(path, result));
@@ -157,7 +157,10 @@ impl Editor {
         while let Ok(done) = self.rx.try_recv() {
             self.busy = None;
             match done {
-                Done::Opened(path, Ok((s, data))) => self.install(&path, s, data),
+                Done::Opened(path, Ok(opened)) => {
+                    let (s, data) = *opened;
+                    self.install(&path, s, data)
+                }
                 Done::Opened(path, Err(e)) => {
                     self.message = format!("cannot open {}: {e}", path.display())
                 }

@@ -228,9 +228,11 @@ mod tests {
 
     #[test]
     fn the_target_projects_to_the_centre_and_rays_pass_through_projected_points() {
-        let mut cam = Camera::default();
-        cam.target = Point::new(10.0, -20.0, 30.0);
-        cam.distance = 400.0;
+        let mut cam = Camera {
+            target: Point::new(10.0, -20.0, 30.0),
+            distance: 400.0,
+            ..Camera::default()
+        };
         for preset in ViewPreset::ALL {
             cam.set_preset(preset);
             cam.orbit(37.0, -11.0);

@@ -184,7 +184,8 @@ mod tests {
         plan.points.clear();
         for k in 0..3 {
             let at = Point::new(10.0 * k as f64, 0.0, 5.0);
-            plan.add_measuring_point(at, Vector::new(0.0, 0.1, 1.0)).unwrap();
+            plan.add_measuring_point(at, Vector::new(0.0, 0.1, 1.0))
+                .unwrap();
         }
         let n = plan.points.len();
         let mut o = Overlay::new(Isometry::translation(0.0, 0.0, 10.0), 100.0);

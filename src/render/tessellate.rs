@@ -175,7 +175,7 @@ impl Solids {
     pub fn arrow(&mut self, from: &Point, to: &Point, radius: f64, color: [f32; 4]) {
         let d = to - from;
         let len = d.norm();
-        if !(len > 1.0e-9) {
+        if len.is_nan() || len <= 1.0e-9 {
             return;
         }
         let head = (radius * 4.0).min(len * 0.5);

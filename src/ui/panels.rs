@@ -199,13 +199,13 @@ pub fn plan_panel(ui: &mut Ui, ed: &mut Editor) {
             let st = s.approach_status.get(k).copied().unwrap_or_default();
             ui.colored_label(status_color(st), status_name(st));
             ui.horizontal(|ui| {
-                if ui.small_button("▲").clicked() {
+                if ui.small_button("up").clicked() {
                     action = Some((k, -1));
                 }
-                if ui.small_button("▼").clicked() {
+                if ui.small_button("down").clicked() {
                     action = Some((k, 1));
                 }
-                if ui.small_button("✖").clicked() {
+                if ui.small_button("delete").clicked() {
                     action = Some((k, 0));
                 }
             });
@@ -258,7 +258,7 @@ pub fn path_panel(ui: &mut Ui, ed: &mut Editor) {
     for (k, st) in s.leg_status.iter().enumerate() {
         ui.colored_label(
             status_color(*st),
-            format!("OP{} → OP{}: {}", k + 1, k + 2, status_name(*st)),
+            format!("OP{} -> OP{}: {}", k + 1, k + 2, status_name(*st)),
         );
     }
     if let Some(c) = &s.collision {
