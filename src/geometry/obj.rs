@@ -4,7 +4,7 @@
 
 use super::error::{Location, ParseError};
 use super::load::{Format, MeshBuilder, Parsed};
-use super::stl::{parse_number, show};
+use super::stl::{parse_vertex, show};
 
 /// OBJ statements that carry nothing a triangle mesh needs.
 const IGNORED: &[&str] = &[
@@ -85,22 +85,7 @@ pub(crate) fn parse(bytes: &[u8], scale: f64) -> Result<Parsed, ParseError> {
         };
         match keyword {
             b"v" => {
-                let mut p = [0.0; 3];
-                for (k, c) in p.iter_mut().enumerate() {
-                    let token = tokens.next().ok_or_else(|| {
-                        (
-                            Location::Line(line_no),
-                            format!("vertex has {k} coordinate(s), needs 3"),
-                        )
-                    })?;
-                    let raw = parse_number(token, line_no)?;
-                    *c = builder.to_mm(raw).ok_or_else(|| {
-                        (
-                            Location::Line(line_no),
-                            format!("coordinate '{}' is too large", show(token)),
-                        )
-                    })?;
-                }
+                let p = parse_vertex(&mut tokens, line_no, &builder)?;
                 // An optional weight `w` (or vertex colours) may follow; they are not used.
                 positions.push(p);
             }

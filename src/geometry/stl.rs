@@ -201,22 +201,7 @@ fn parse_ascii(bytes: &[u8], scale: f64) -> Result<Parsed, ParseError> {
             }
             State::Facet => return Err(unexpected("'outer loop'")),
             State::Loop if is("vertex") => {
-                let mut p = [0.0; 3];
-                for (k, c) in p.iter_mut().enumerate() {
-                    let token = tokens.next().ok_or_else(|| {
-                        (
-                            Location::Line(line_no),
-                            format!("vertex has {k} coordinate(s), needs 3"),
-                        )
-                    })?;
-                    let raw = parse_number(token, line_no)?;
-                    *c = builder.to_mm(raw).ok_or_else(|| {
-                        (
-                            Location::Line(line_no),
-                            format!("coordinate '{}' is too large", show(token)),
-                        )
-                    })?;
-                }
+                let p = parse_vertex(&mut tokens, line_no, &builder)?;
                 no_more(&mut tokens, line_no, "the three vertex coordinates")?;
                 corners.push(p);
                 State::Loop
@@ -317,6 +302,31 @@ pub(crate) fn parse_number(token: &[u8], line_no: usize) -> Result<f64, ParseErr
             Err((Location::Line(line_no), message))
         }
     }
+}
+
+/// The three coordinates of a `vertex` (STL) or `v` (OBJ) line, scaled to mm.
+pub(crate) fn parse_vertex<'a>(
+    tokens: &mut impl Iterator<Item = &'a [u8]>,
+    line_no: usize,
+    builder: &MeshBuilder,
+) -> Result<[f64; 3], ParseError> {
+    let mut p = [0.0; 3];
+    for (k, c) in p.iter_mut().enumerate() {
+        let token = tokens.next().ok_or_else(|| {
+            (
+                Location::Line(line_no),
+                format!("vertex has {k} coordinate(s), needs 3"),
+            )
+        })?;
+        let raw = parse_number(token, line_no)?;
+        *c = builder.to_mm(raw).ok_or_else(|| {
+            (
+                Location::Line(line_no),
+                format!("coordinate '{}' is too large", show(token)),
+            )
+        })?;
+    }
+    Ok(p)
 }
 
 /// A token for an error message: lossy UTF-8, at most 40 characters.
