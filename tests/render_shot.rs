@@ -8,8 +8,9 @@ use hvcmm::app::stylus::click_capture;
 use hvcmm::geometry::Units;
 use hvcmm::math::{Point, Vector};
 use hvcmm::plan::capture::ClickOutcome;
+use hvcmm::plan::{PathPoint, PathPointKind, SegmentCollision, SegmentRef, SegmentStatus};
 use hvcmm::render::shot::{machine_aabb, render_session, session_view, ShotOptions};
-use hvcmm::render::{Gpu, Image, SegmentStatus, Shading, ViewPreset};
+use hvcmm::render::{palette, Gpu, Image, Shading, ViewPreset};
 
 fn gpu_or_skip() -> Option<Gpu> {
     match Gpu::headless() {
@@ -53,15 +54,31 @@ fn a_known_plan_shows_part_markers_and_path_colours_where_they_project() {
     let Some(gpu) = gpu_or_skip() else { return };
     let mut s = known_plan();
     // The real swept check: three OPs above top faces link clear.
-    s.check_path();
-    assert_eq!(
-        s.leg_status,
-        vec![SegmentStatus::Clear; 2],
-        "{:?}",
-        s.leg_status
+    let summary = s.check_path();
+    assert_eq!(summary.colliding, 0, "{:?}", s.plan.problems());
+    for k in 0..2 {
+        assert!(s.plan.status(SegmentRef::Guiding(k)).is_clear());
+    }
+    // Mark the second leg colliding to see both colours in one shot, with its collision
+    // point, and give the first leg a bypass point high above its middle.
+    let (a, b) = (s.plan.points[1].offset_point, s.plan.points[2].offset_point);
+    let hit = Point::from((a.coords + b.coords) * 0.5);
+    s.plan.set_status(
+        SegmentRef::Guiding(1),
+        SegmentStatus::Colliding(SegmentCollision {
+            piece: 1,
+            t: 0.5,
+            point: hit,
+            component: hvcmm::machine::Component::Stylus,
+            obstacle: hvcmm::haptics::collision::Obstacle::Part,
+        }),
     );
-    // Mark the second leg colliding to see both colours in one shot.
-    s.leg_status[1] = SegmentStatus::Colliding;
+    let (a0, b0) = (s.plan.points[0].offset_point, s.plan.points[1].offset_point);
+    let via = Point::from((a0.coords + b0.coords) * 0.5) + Vector::z() * 25.0;
+    s.plan.legs[0].via = vec![PathPoint {
+        at: via,
+        kind: PathPointKind::Bypass,
+    }];
     let size = [640, 400];
     for (view, shading) in [
         (ViewPreset::Iso, Shading::Smooth),
@@ -104,26 +121,44 @@ fn a_known_plan_shows_part_markers_and_path_colours_where_they_project() {
             }),
             "{view:?}: OP marker missing at {op:?}"
         );
-        // Leg 1 clear (green), leg 2 colliding (red), at their midpoints.
-        let mid = |k: usize| {
-            let (a, b) = (pts[k].offset_point, pts[k + 1].offset_point);
-            proj(Point::from((a.coords + b.coords) * 0.5))
+        // Leg 1 clear (green) through its bypass point (violet cube), leg 2 colliding
+        // (red) with the collision point (magenta) at its middle.
+        let mid = |a: Point, b: Point| proj(Point::from((a.coords + b.coords) * 0.5));
+        let as_u8 = |c: [f32; 4]| {
+            let s = |x: f32| (x.powf(1.0 / 2.2) * 255.0) as i32;
+            (s(c[0]), s(c[1]), s(c[2]))
+        };
+        let like = |want: (i32, i32, i32)| {
+            move |p: [u8; 4]| {
+                let (r, g, b) = rgb(p);
+                (r - want.0).abs() < 60 && (g - want.1).abs() < 60 && (b - want.2).abs() < 60
+            }
         };
         assert!(
-            near(&img, mid(0), 2, |p| {
+            near(&img, proj(via), 2, like(as_u8(palette::BYPASS))),
+            "{view:?}: bypass marker missing at {:?}",
+            proj(via)
+        );
+        assert!(
+            near(&img, proj(hit), 2, like(as_u8(palette::COLLISION_POINT))),
+            "{view:?}: collision point missing at {:?}",
+            proj(hit)
+        );
+        assert!(
+            near(&img, mid(a0, via), 2, |p| {
                 let (r, g, b) = rgb(p);
                 g > 150 && g > r + 80 && g > b + 80
             }),
             "{view:?}: green leg missing at {:?}",
-            mid(0)
+            mid(a0, via)
         );
+        let quarter = proj(Point::from(a.coords * 0.75 + b.coords * 0.25));
         assert!(
-            near(&img, mid(1), 2, |p| {
+            near(&img, quarter, 2, |p| {
                 let (r, g, b) = rgb(p);
                 r > 150 && g < 80 && b < 80
             }),
-            "{view:?}: red leg missing at {:?}",
-            mid(1)
+            "{view:?}: red leg missing at {quarter:?}"
         );
         // The part: where the camera ray through a pixel hits the part (same matrices),
         // the pixel is lit grey-blue; markers, lines and the probe cover only a few.

@@ -1,26 +1,51 @@
 //! The window's state outside the toolkits: the session, the camera, the mouse stylus'
-//! last touch, messages, and the long jobs (opening a part, checking the path) that run on
-//! worker threads and report back over a channel, so the UI thread never waits for them.
+//! last touch, the path tool, autosave, messages, and the long jobs (opening a part,
+//! checking the path, the automatic bypass) that run on worker threads and report back
+//! over a channel, so the UI thread never waits for them. Path edits go through the
+//! session's [`PathWorkspace`] as [`Action`]s — the same code scripts run.
 
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver, Sender};
+use std::time::Instant;
 
-use super::session::{check_plan, Session};
-use super::stylus::{cast_tip, click_capture};
+use super::recovery::{decline, AutosaveConfig, PlanAutosave};
+use super::session::Session;
+use super::stylus::{cast_tip, touch_along_ray, Touch};
 use crate::geometry::Units;
+use crate::haptics::Contact;
+use crate::machine::Component;
 use crate::math::{Point, Vector};
-use crate::plan::capture::{plan_magnets, ClickOutcome};
+use crate::path::workspace::{refresh_magnets, ActionError, PathWorkspace};
+use crate::path::Action;
+use crate::plan::capture::ClickOutcome;
+use crate::plan::Plan;
+use crate::project::autosave::Recovered;
 use crate::render::part_mesh::PartMeshData;
 use crate::render::shot::machine_aabb;
-use crate::render::{Camera, SegmentStatus, Shading, ViewPreset};
+use crate::render::{Camera, ClearanceDraw, Overlay, Shading, ViewPreset};
 
 /// A finished background job.
 enum Done {
     Opened(PathBuf, Result<Box<(Session, PartMeshData)>, String>),
-    Checked {
+    /// A long action ran on copies of the plan and scene with the session's workspace.
+    Applied {
         generation: u64,
-        result: (Vec<SegmentStatus>, Vec<SegmentStatus>, Option<Point>),
+        workspace: PathWorkspace,
+        plan: Box<Plan>,
+        result: Result<Vec<String>, ActionError>,
     },
+}
+
+/// What a click in the viewport does.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tool {
+    /// The mouse stylus touches the part and captures a measuring point.
+    #[default]
+    Capture,
+    /// The click inserts an auxiliary point into the selected guiding segment: where the
+    /// tip touches the part, or in empty space on the plane through the segment's middle
+    /// facing the camera.
+    Auxiliary,
 }
 
 /// Everything the panels and the viewport edit.
@@ -30,6 +55,8 @@ pub struct Editor {
     pub shading: Shading,
     /// Where the tip would touch under the mouse (machine frame).
     pub hover_tip: Option<Point>,
+    /// The mouse stylus pressed against the part under the mouse (HIP, force, contact).
+    pub touch: Option<Touch>,
     /// Where the tip rests when the mouse is off the part (machine frame).
     pub rest_tip: Option<Point>,
     /// The servo's contact state at the last click ("tip", "invalid", "none").
@@ -48,6 +75,23 @@ pub struct Editor {
     pub open_field: String,
     pub save_field: String,
     pub dmis_field: String,
+    /// What a viewport click does.
+    pub tool: Tool,
+    /// The selected guiding segment (1-based) for the auxiliary point tool.
+    pub segment: Option<usize>,
+    /// The selected path point: (segment, index), both 1-based.
+    pub path_point: Option<(usize, usize)>,
+    /// The edited position of the selected path point, before "move" (key: the point).
+    pub point_edit: Option<((usize, usize), Point)>,
+    /// The selected measuring point (1-based).
+    pub selected_mp: Option<usize>,
+    /// Draw the bypass clearance plane or cube.
+    pub show_clearance: bool,
+    /// Autosave settings and the open plan's autosave.
+    pub autosave_config: AutosaveConfig,
+    pub autosave: Option<PlanAutosave>,
+    /// A recovered plan waiting for the operator's answer.
+    pub recovery_offer: Option<Recovered>,
     /// Bumped at every plan edit; stale check results are dropped.
     generation: u64,
     tx: Sender<Done>,
@@ -63,6 +107,7 @@ impl Editor {
             camera: Camera::default(),
             shading: Shading::Flat,
             hover_tip: None,
+            touch: None,
             rest_tip: None,
             contact: "none",
             message: String::new(),
@@ -73,6 +118,15 @@ impl Editor {
             open_field: String::new(),
             save_field: "plan.ron".into(),
             dmis_field: "program.dmi".into(),
+            tool: Tool::Capture,
+            segment: None,
+            path_point: None,
+            point_edit: None,
+            selected_mp: None,
+            show_clearance: false,
+            autosave_config: AutosaveConfig::default(),
+            autosave: None,
+            recovery_offer: None,
             generation: 0,
             tx,
             rx,
@@ -132,6 +186,17 @@ impl Editor {
         if let Some(p) = &s.plan_path {
             self.save_field = p.display().to_string();
         }
+        self.quit_autosave();
+        let (autosave, found) =
+            PlanAutosave::start(&self.autosave_config, s.plan_path.as_deref(), &s.plan);
+        self.autosave = autosave;
+        match found {
+            Ok(offer) => self.recovery_offer = offer,
+            Err(e) => self.message = format!("{}; recovery: {e}", self.message),
+        }
+        self.segment = None;
+        self.path_point = None;
+        self.selected_mp = None;
         self.session = Some(s);
         self.pending_part = Some(data);
         self.fit_pending = true;
@@ -140,19 +205,85 @@ impl Editor {
 
     /// Runs the swept path check on a worker thread.
     pub fn check_in_background(&mut self) {
-        let Some(s) = &self.session else { return };
-        let scene = s.scene.clone();
-        let plan = s.plan.clone();
-        let generation = self.generation;
-        let tx = self.tx.clone();
-        self.busy = Some(format!("checking {} points", plan.points.len()));
-        std::thread::spawn(move || {
-            let result = check_plan(&scene, &plan);
-            let _ = tx.send(Done::Checked { generation, result });
-        });
+        self.action(Action::CheckPath);
     }
 
-    /// Applies finished jobs; call once a frame.
+    /// Runs a path action on the session: the long ones (check, automatic bypass) on a
+    /// worker thread, the others at once. Refused while a job runs.
+    pub fn action(&mut self, action: Action) {
+        if let Some(b) = &self.busy {
+            self.message = format!("busy ({b}): {} not run", action.name());
+            return;
+        }
+        let Some(s) = &mut self.session else { return };
+        if matches!(action, Action::CheckPath | Action::AutoBypass) {
+            let mut workspace = std::mem::take(&mut s.workspace);
+            let mut scene = s.scene.clone();
+            let mut plan = Box::new(s.plan.clone());
+            let generation = self.generation;
+            let tx = self.tx.clone();
+            self.busy = Some(match action {
+                Action::CheckPath => format!("checking {} segments", plan.segments().len()),
+                _ => "automatic bypass".into(),
+            });
+            std::thread::spawn(move || {
+                let result = workspace.apply(&action, &mut plan, &mut scene);
+                let _ = tx.send(Done::Applied {
+                    generation,
+                    workspace,
+                    plan,
+                    result,
+                });
+            });
+            return;
+        }
+        let result = s.apply(&action);
+        self.report(action, result);
+        self.generation += 1;
+        self.clamp_selection();
+    }
+
+    fn report(&mut self, action: Action, result: Result<Vec<String>, ActionError>) {
+        self.message = match result {
+            Ok(log) if log.is_empty() => format!("{}: done", action.name()),
+            Ok(log) => log.join("; "),
+            Err(e) => format!("{}: {e}", action.name()),
+        };
+    }
+
+    /// Drops selections that no longer exist after an edit.
+    fn clamp_selection(&mut self) {
+        self.point_edit = None;
+        let Some(s) = &self.session else { return };
+        let legs = s.plan.legs.len();
+        if self.segment.is_some_and(|k| k == 0 || k > legs) {
+            self.segment = None;
+        }
+        if let Some((k, i)) = self.path_point {
+            let n = s
+                .plan
+                .legs
+                .get(k.wrapping_sub(1))
+                .map_or(0, |l| l.via.len());
+            if i == 0 || i > n {
+                self.path_point = None;
+            }
+        }
+        if self
+            .selected_mp
+            .is_some_and(|m| m == 0 || m > s.plan.points.len())
+        {
+            self.selected_mp = None;
+        }
+    }
+
+    /// Applies finished jobs and polls autosave (about once a second); call once a frame.
+    pub fn tick(&mut self, now: Instant) {
+        self.poll_jobs();
+        self.poll_autosave(now, false);
+    }
+
+    /// Applies finished jobs.
     pub fn poll_jobs(&mut self) {
         while let Ok(done) = self.rx.try_recv() {
             self.busy = None;
@@ -164,31 +295,144 @@ impl Editor {
                 Done::Opened(path, Err(e)) => {
                     self.message = format!("cannot open {}: {e}", path.display())
                 }
-                Done::Checked { generation, result } if generation == self.generation => {
-                    if let Some(s) = &mut self.session {
-                        let colliding = result
-                            .0
-                            .iter()
-                            .chain(&result.1)
-                            .filter(|x| **x == SegmentStatus::Colliding)
-                            .count();
-                        (s.approach_status, s.leg_status, s.collision) = result;
-                        self.message = format!("path checked: {colliding} colliding segments");
+                Done::Applied {
+                    generation,
+                    workspace,
+                    plan,
+                    result,
+                } => {
+                    let Some(s) = &mut self.session else { continue };
+                    s.workspace = workspace;
+                    if generation != self.generation {
+                        self.message = "the plan changed while the job ran; run it again".into();
+                        continue;
                     }
+                    if result.is_ok() {
+                        s.plan = *plan;
+                        refresh_magnets(&s.plan, &mut s.scene);
+                    }
+                    self.report(Action::CheckPath, result);
+                    self.generation += 1;
+                    self.clamp_selection();
                 }
-                Done::Checked { .. } => self.message = "the plan changed during the check".into(),
             }
         }
     }
 
-    /// Call after any edit of the plan's points: statuses reset, magnets refreshed.
+    /// Writes the recovery file when due (`force`: skip the once-a-second limit).
+    /// Returns whether it wrote.
+    pub fn poll_autosave(&mut self, now: Instant, force: bool) -> bool {
+        if self.recovery_offer.is_some() {
+            return false; // the operator has not answered yet: keep that file as it is
+        }
+        let (Some(a), Some(s)) = (&mut self.autosave, &self.session) else {
+            return false;
+        };
+        match a.poll(now, &s.plan, force) {
+            Ok(wrote) => wrote,
+            Err(e) => {
+                self.message = format!("autosave: {e}");
+                false
+            }
+        }
+    }
+
+    /// On exit: unsaved changes go to the recovery file.
+    pub fn quit_autosave(&mut self) {
+        if self.recovery_offer.is_some() {
+            return;
+        }
+        if let (Some(a), Some(s)) = (&mut self.autosave, &self.session) {
+            if let Err(e) = a.quit(Instant::now(), &s.plan) {
+                self.message = format!("autosave on quit: {e}");
+            }
+        }
+    }
+
+    /// Takes the offered recovered plan (an undoable edit when it is on the same part;
+    /// on another part its scene is built first).
+    pub fn accept_recovery(&mut self) {
+        let Some(rec) = self.recovery_offer.take() else {
+            return;
+        };
+        let Some(s) = &mut self.session else { return };
+        if rec.plan.part == s.plan.part {
+            let plan = rec.plan.clone();
+            let _ = s.workspace.history.edit(&mut s.plan, |p| {
+                *p = plan;
+                p.normalize_legs();
+                Ok::<_, ActionError>(())
+            });
+            refresh_magnets(&s.plan, &mut s.scene);
+        } else {
+            let anchor = s.plan_path.clone().unwrap_or_else(|| rec.path.clone());
+            match Session::with_plan(rec.plan.clone(), &anchor) {
+                Ok(mut n) => {
+                    n.plan_path = s.plan_path.clone();
+                    let data = PartMeshData::from_mesh(n.scene.part.mesh());
+                    *s = n;
+                    self.pending_part = Some(data);
+                    self.fit_pending = true;
+                }
+                Err(e) => {
+                    self.message = format!("cannot restore the recovered plan: {e:#}");
+                    self.recovery_offer = Some(rec);
+                    return;
+                }
+            }
+        }
+        self.generation += 1;
+        self.message = format!("restored the plan recovered from {}", rec.path.display());
+    }
+
+    /// Declines the offered recovered plan; its file is removed.
+    pub fn decline_recovery(&mut self) {
+        if let Some(rec) = self.recovery_offer.take() {
+            self.message = match decline(&rec) {
+                Ok(()) => "discarded the recovered plan".into(),
+                Err(e) => format!("cannot remove the recovery file: {e}"),
+            };
+        }
+    }
+
+    /// Saves the plan (atomically) to `path`; the recovery file goes.
+    pub fn save(&mut self, path: &Path) {
+        let Some(s) = &mut self.session else { return };
+        let result = match &mut self.autosave {
+            Some(a) => a.save(path, &s.plan),
+            None => crate::project::save_plan(path, &s.plan).map_err(|e| e.to_string()),
+        };
+        self.message = match result {
+            Ok(()) => {
+                s.plan_path = Some(path.to_path_buf());
+                if self.autosave.is_none() {
+                    let (a, _) = PlanAutosave::start(&self.autosave_config, Some(path), &s.plan);
+                    self.autosave = a;
+                }
+                format!("saved {}", path.display())
+            }
+            Err(e) => format!("cannot save: {e}"),
+        };
+    }
+
+    /// Writes the DMIS program (atomically) to `path`.
+    pub fn export_dmis(&mut self, path: &Path) {
+        let Some(s) = &self.session else { return };
+        self.message = match s.export_dmis(path) {
+            Ok(()) => format!("wrote {}", path.display()),
+            Err(e) => format!("cannot export: {e:#}"),
+        };
+    }
+
+    /// Call after an edit made outside the workspace (approach distance, part pose,
+    /// probe): statuses reset, magnets refreshed.
     pub fn plan_edited(&mut self) {
         self.generation += 1;
         if let Some(s) = &mut self.session {
             s.reset_status();
-            let (points, lines) = plan_magnets(&s.plan, s.scene.assembly.tip_radius());
-            s.scene.set_magnets_part_frame(&points, &lines);
+            refresh_magnets(&s.plan, &mut s.scene);
         }
+        self.clamp_selection();
     }
 
     /// Fits the camera to the part for a `width × height` view.
@@ -205,33 +449,55 @@ impl Editor {
         self.fit(width, height);
     }
 
-    /// The mouse moved over the viewport at pixel (x, y): where would the tip touch?
+    /// The mouse moved over the viewport at pixel (x, y): the mouse stylus presses the
+    /// part where the tip ball touches along the ray (through the servo).
     pub fn hover(&mut self, x: f64, y: f64, width: u32, height: u32) {
-        self.hover_tip = self.session.as_ref().and_then(|s| {
-            let (o, d) = self.camera.ray(x, y, width, height);
-            cast_tip(&s.scene, &o, &d, 1.0e6).map(|(p, _)| p)
-        });
+        let Some(s) = &self.session else { return };
+        let (o, d) = self.camera.ray(x, y, width, height);
+        self.touch = touch_along_ray(&s.scene, &o, &d);
+        self.hover_tip = self.touch.map(|t| t.proxy);
     }
 
-    /// A click in the viewport at pixel (x, y): the mouse stylus touches and captures.
+    /// The mouse left the viewport.
+    pub fn unhover(&mut self) {
+        self.hover_tip = None;
+        self.touch = None;
+    }
+
+    /// A click in the viewport at pixel (x, y): captures an MP, or with the auxiliary
+    /// tool inserts a point into the selected segment.
     pub fn click(&mut self, x: f64, y: f64, width: u32, height: u32) {
+        if let Some(b) = &self.busy {
+            self.message = format!("busy ({b})");
+            return;
+        }
         let Some(s) = &mut self.session else { return };
         let (o, d): (Point, Vector) = self.camera.ray(x, y, width, height);
-        match click_capture(&mut s.scene, &mut s.plan, &o, &d) {
-            None => {
-                self.contact = "none";
-                self.message = "the click missed the part".into();
+        if self.tool == Tool::Auxiliary {
+            let Some(segment) = self.segment else {
+                self.message = "select a guiding segment for the auxiliary point".into();
+                return;
+            };
+            match aux_click_point(s, segment, &o, &d) {
+                Some(at) => self.action(Action::InsertAux { segment, at }),
+                None => self.message = "no point there (the ray runs along the view)".into(),
             }
-            Some((outcome, touch)) => {
-                self.contact = touch.contact.label();
-                self.message = match outcome {
-                    ClickOutcome::Captured(seq) => format!("captured {}", crate::plan::label(seq)),
-                    ClickOutcome::Refused(why) => format!("click refused: {why}"),
-                };
-                if let ClickOutcome::Captured(_) = outcome {
-                    self.plan_edited();
-                }
-            }
+            return;
+        }
+        let Some(touch) = touch_along_ray(&s.scene, &o, &d) else {
+            self.contact = "none";
+            self.message = "the click missed the part".into();
+            return;
+        };
+        self.contact = touch.contact.label();
+        let outcome = s.workspace.click(&mut s.plan, &mut s.scene, &touch.contact);
+        self.message = match outcome {
+            ClickOutcome::Captured(seq) => format!("captured {}", crate::plan::label(seq)),
+            ClickOutcome::Refused(why) => format!("click refused: {why}"),
+        };
+        if let ClickOutcome::Captured(seq) = outcome {
+            self.generation += 1;
+            self.selected_mp = Some(seq);
         }
     }
 
@@ -239,6 +505,57 @@ impl Editor {
     pub fn tip(&self) -> Option<Point> {
         self.hover_tip.or(self.rest_tip)
     }
+
+    /// This frame's overlay: the session's plan, probe at the tip, the stylus' ghost HIP,
+    /// force and invalid component, the clearance region when shown.
+    pub fn overlay(&self) -> Overlay {
+        let Some(s) = &self.session else {
+            return Overlay::default();
+        };
+        let mut o = s.overlay(self.tip());
+        if let Some(t) = &self.touch {
+            apply_touch(&mut o, t);
+        }
+        if self.show_clearance {
+            let (min, max) =
+                crate::path::bypass::clearance_box(&s.scene, s.workspace.bypass.clearance);
+            o.clearance = Some(ClearanceDraw {
+                min,
+                max,
+                cube: s.workspace.bypass.shape == crate::path::bypass::ClearanceShape::Cube,
+            });
+        }
+        o
+    }
+}
+
+/// The servo's answer drawn: the component in invalid collision red, the HIP as a ghost
+/// when it is past the proxy (inside the part), the force arrow at the proxy.
+pub fn apply_touch(o: &mut Overlay, t: &Touch) {
+    o.invalid = match t.contact {
+        Contact::Invalid { collision, .. } => Some(collision.component),
+        _ => None,
+    };
+    if o.invalid == Some(Component::Tip) {
+        o.invalid = None;
+    }
+    o.ghost_hip = ((t.hip - t.proxy).norm() > 1e-6).then_some(t.hip);
+    o.force = (t.force.norm() > 1e-9).then_some((t.proxy, t.force));
+}
+
+/// Where an auxiliary-tool click puts the point (part frame): where the tip touches the
+/// part along the ray, else on the plane through the segment's middle facing the camera.
+pub fn aux_click_point(s: &Session, segment: usize, origin: &Point, dir: &Vector) -> Option<Point> {
+    if let Some((tip, _)) = cast_tip(&s.scene, origin, dir, 1.0e6) {
+        return Some(s.scene.part_pose_inv * tip);
+    }
+    let pts = s.plan.leg_points(segment.checked_sub(1)?);
+    let (a, b) = (pts.first()?, pts.last()?);
+    let mid = s.scene.part_pose * Point::from((a.coords + b.coords) * 0.5);
+    let d = dir.try_normalize(0.0)?;
+    // Plane through `mid` with normal `d`: origin + t d.
+    let t = (mid - origin).dot(&d);
+    (t > 0.0).then(|| s.scene.part_pose_inv * (origin + d * t))
 }
 
 impl Default for Editor {

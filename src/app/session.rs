@@ -1,6 +1,7 @@
 //! The editing session behind the window and `hvcmm render`: the plan, the haptic scene
 //! built for it (through the replay harness's [`prepare`], so a plan, a script and the
-//! window build scenes the same way), the machine, and each segment's check status.
+//! window build scenes the same way), the machine, and the path editor's workspace. Each
+//! segment's check status lives in the plan itself (`plan::route`).
 
 use std::path::{Path, PathBuf};
 
@@ -11,9 +12,11 @@ use crate::geometry::Units;
 use crate::haptics::HapticScene;
 use crate::machine::{AssemblyTemplate, Catalog, HeadAngles, MachineFrame, ProbeAssemblySpec};
 use crate::math::Point;
-use crate::path::check::{check_segment, SegmentKind};
-use crate::plan::Plan;
-use crate::render::{Overlay, SegmentStatus};
+use crate::path::plan_check::{check_plan, CheckSummary};
+use crate::path::workspace::{ActionError, PathWorkspace};
+use crate::path::Action;
+use crate::plan::{Plan, SegmentStatus};
+use crate::render::Overlay;
 use crate::replay::runner::prepare;
 use crate::replay::script::{Script, DEFAULT_OFFSET};
 
@@ -32,12 +35,8 @@ pub struct Session {
     pub spec: ProbeAssemblySpec,
     /// Loader warnings of the part.
     pub warnings: Vec<String>,
-    /// Check status of MP k's approach line OP → touch.
-    pub approach_status: Vec<SegmentStatus>,
-    /// Check status of the guiding segment OP k → OP k+1.
-    pub leg_status: Vec<SegmentStatus>,
-    /// First contact of the first colliding segment, part frame.
-    pub collision: Option<Point>,
+    /// Undo history, bypass and teach settings: the same actions scripts run.
+    pub workspace: PathWorkspace,
 }
 
 /// The script the harness would need to build this scene (no steps).
@@ -73,11 +72,10 @@ impl Session {
             machine,
             spec,
             warnings: built.loaded_warnings,
-            approach_status: Vec::new(),
-            leg_status: Vec::new(),
-            collision: None,
+            workspace: PathWorkspace::new(),
         };
-        s.reset_status();
+        s.plan.normalize_legs();
+        crate::path::workspace::refresh_magnets(&s.plan, &mut s.scene);
         Ok(s)
     }
 
@@ -107,6 +105,19 @@ impl Session {
         Ok(s)
     }
 
+    /// A plan already in memory (a recovered one) on its part; `anchor` is the file its
+    /// part path is relative to (the project file, or the part itself for an untitled plan).
+    pub fn with_plan(plan: Plan, anchor: &Path) -> Result<Session> {
+        let script = scene_script(
+            &plan.part.path,
+            plan.part.units,
+            plan.part.pose,
+            Some(&plan),
+        );
+        Session::from_script(&script, anchor, Some(plan))
+            .with_context(|| format!("{}: cannot build the plan's scene", anchor.display()))
+    }
+
     /// A plan (`.ron`) or a part (anything else).
     pub fn open(path: &Path) -> Result<Session> {
         let is_plan = path
@@ -133,12 +144,17 @@ impl Session {
             .with_context(|| format!("{}: cannot write", path.display()))
     }
 
-    /// Marks every segment unchecked (after any edit of the points or the probe).
+    /// Marks every segment unchecked (after the part pose or the probe changed).
     pub fn reset_status(&mut self) {
-        let n = self.plan.points.len();
-        self.approach_status = vec![SegmentStatus::Unchecked; n];
-        self.leg_status = vec![SegmentStatus::Unchecked; n.saturating_sub(1)];
-        self.collision = None;
+        for seg in self.plan.segments() {
+            self.plan.set_status(seg, SegmentStatus::Unchecked);
+        }
+    }
+
+    /// Applies a path action through the workspace (undo history included).
+    pub fn apply(&mut self, action: &Action) -> Result<Vec<String>, ActionError> {
+        self.workspace
+            .apply(action, &mut self.plan, &mut self.scene)
     }
 
     /// Re-poses the part on the table (keeps the mesh; no reload).
@@ -186,13 +202,10 @@ impl Session {
         Ok(())
     }
 
-    /// Checks every approach line and guiding segment with the whole assembly (swept),
-    /// sets their statuses and the first collision point.
-    pub fn check_path(&mut self) {
-        let (approach, legs, collision) = check_plan(&self.scene, &self.plan);
-        self.approach_status = approach;
-        self.leg_status = legs;
-        self.collision = collision;
+    /// Checks every approach line and guiding segment with the whole assembly (swept)
+    /// and stores the statuses in the plan.
+    pub fn check_path(&mut self) -> CheckSummary {
+        check_plan(&self.scene, &mut self.plan)
     }
 
     /// The overlay for this session with the probe's tip at `tip` (machine frame).
@@ -201,8 +214,7 @@ impl Session {
         let mut o = Overlay::new(self.scene.part_pose, bb.extents().norm());
         o.machine = Some(self.machine.clone());
         o.probe = tip.map(|t| self.scene.assembly.posed_at(&t));
-        o.set_plan(&self.plan, &self.approach_status, &self.leg_status);
-        o.collision = self.collision;
+        o.set_plan(&self.plan);
         o
     }
 
@@ -217,34 +229,4 @@ impl Session {
             }
         }
     }
-}
-
-/// Statuses of a plan's approach lines and guiding segments, and the first collision.
-pub fn check_plan(
-    scene: &HapticScene,
-    plan: &Plan,
-) -> (Vec<SegmentStatus>, Vec<SegmentStatus>, Option<Point>) {
-    let r = scene.assembly.tip_radius();
-    let mut first = None;
-    let mut status = |from: &Point, to: &Point, kind| match check_segment(scene, from, to, kind) {
-        Some(c) => {
-            first.get_or_insert(c.tip_center);
-            SegmentStatus::Colliding
-        }
-        None => SegmentStatus::Clear,
-    };
-    let mut approach = Vec::with_capacity(plan.points.len());
-    let mut legs = Vec::with_capacity(plan.points.len());
-    for (k, m) in plan.points.iter().enumerate() {
-        let touch = m.point + m.normal * r;
-        approach.push(status(&m.offset_point, &touch, SegmentKind::Approach));
-        if let Some(next) = plan.points.get(k + 1) {
-            legs.push(status(
-                &m.offset_point,
-                &next.offset_point,
-                SegmentKind::Travel,
-            ));
-        }
-    }
-    (approach, legs, first)
 }

@@ -39,6 +39,11 @@ pub struct Touch {
     pub contact: Contact,
     /// Tip centre at first contact, machine frame.
     pub tip: Point,
+    /// The servo's last output at the press: HIP and proxy (machine frame) and the force
+    /// (N) it would send — the HIP ghost and the force arrow.
+    pub hip: Point,
+    pub proxy: Point,
+    pub force: Vector,
 }
 
 /// Moves the stylus along the ray to the surface and presses; `None` when the ray misses
@@ -62,9 +67,13 @@ pub fn touch_along_ray(scene: &HapticScene, origin: &Point, dir: &Vector) -> Opt
         };
         out = Some(servo.tick(scene, &sample));
     }
+    let out = out?;
     Some(Touch {
-        contact: out?.contact,
+        contact: out.contact,
         tip,
+        hip: out.hip,
+        proxy: out.proxy,
+        force: out.force,
     })
 }
 

@@ -14,7 +14,7 @@ use winit::window::{Window, WindowId};
 
 use super::editor::Editor;
 use crate::render::offscreen::{describe_adapter, request_device};
-use crate::render::{Overlay, SceneRenderer};
+use crate::render::SceneRenderer;
 use crate::ui::StatusInfo;
 
 /// How the window starts.
@@ -115,7 +115,7 @@ struct App {
 impl App {
     fn frame(&mut self, el: &ActiveEventLoop) {
         let Some(g) = &mut self.gfx else { return };
-        self.editor.poll_jobs();
+        self.editor.tick(Instant::now());
         let size = [g.config.width, g.config.height];
         if let Some(data) = self.editor.pending_part.take() {
             g.scene.set_part_data(&g.device, &data);
@@ -171,10 +171,7 @@ impl App {
         };
         let view = frame.texture.create_view(&Default::default());
         let mut enc = g.device.create_command_encoder(&Default::default());
-        let overlay = match &self.editor.session {
-            Some(s) => s.overlay(self.editor.tip()),
-            None => Overlay::default(),
-        };
+        let overlay = self.editor.overlay();
         g.scene.render(
             &g.device,
             &g.queue,
@@ -238,6 +235,7 @@ impl App {
             .exit_after_frames
             .is_some_and(|n| self.frames >= n)
         {
+            self.editor.quit_autosave();
             el.exit();
         }
     }
@@ -265,7 +263,10 @@ impl ApplicationHandler for App {
         let Some(g) = &mut self.gfx else { return };
         let _ = g.egui_state.on_window_event(&g.window, &event);
         match event {
-            WindowEvent::CloseRequested => el.exit(),
+            WindowEvent::CloseRequested => {
+                self.editor.quit_autosave();
+                el.exit()
+            }
             WindowEvent::Resized(size) => g.resize(size),
             WindowEvent::RedrawRequested => self.frame(el),
             _ => {}

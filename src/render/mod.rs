@@ -15,4 +15,7 @@ pub mod tessellate;
 pub use camera::{Camera, ViewPreset};
 pub use gpu::{SceneRenderer, Shading};
 pub use offscreen::{render_image, Gpu, Image, RenderError};
-pub use overlay::{palette, Overlay, PathLine, SegmentStatus};
+pub use overlay::{
+    first_collision, palette, ClearanceDraw, MarkerKind, Overlay, PathLine, PathMarker,
+    SegmentStatus,
+};

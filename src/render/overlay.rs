@@ -5,7 +5,7 @@
 use super::tessellate::{Lines, Solids};
 use crate::machine::{Component, MachineFrame, PosedAssembly};
 use crate::math::{Isometry, Point, Vector};
-use crate::plan::Plan;
+use crate::plan::{self, PathPointKind, Plan};
 
 /// Colours (linear RGBA), shared with the tests that look for them on screen.
 pub mod palette {
@@ -24,6 +24,11 @@ pub mod palette {
     pub const COLLISION_POINT: [f32; 4] = [1.0, 0.0, 1.0, 1.0];
     pub const GHOST: [f32; 4] = [0.9, 0.9, 1.0, 0.35];
     pub const FORCE: [f32; 4] = [1.0, 0.55, 0.0, 1.0];
+    pub const AUXILIARY: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
+    pub const TAUGHT: [f32; 4] = [0.0, 0.85, 0.85, 1.0];
+    pub const BYPASS: [f32; 4] = [0.65, 0.3, 1.0, 1.0];
+    pub const IMPORTED: [f32; 4] = [0.6, 0.6, 0.3, 1.0];
+    pub const CLEARANCE: [f32; 4] = [0.3, 0.75, 1.0, 1.0];
 }
 
 /// A segment's check status, as drawn. (The plan's own status type maps onto this.)
@@ -43,6 +48,96 @@ impl SegmentStatus {
             SegmentStatus::Clear => palette::CLEAR,
             SegmentStatus::Colliding => palette::COLLIDING,
         }
+    }
+}
+
+impl From<&plan::SegmentStatus> for SegmentStatus {
+    fn from(s: &plan::SegmentStatus) -> SegmentStatus {
+        match s {
+            plan::SegmentStatus::Unchecked => SegmentStatus::Unchecked,
+            plan::SegmentStatus::Clear => SegmentStatus::Clear,
+            plan::SegmentStatus::Colliding(_) => SegmentStatus::Colliding,
+        }
+    }
+}
+
+/// How a path point between two OPs is marked: auxiliary points are white balls, taught
+/// points small cyan balls, bypass points violet cubes, imported GOTOs olive cubes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MarkerKind {
+    Auxiliary,
+    Taught,
+    Bypass,
+    Imported,
+}
+
+impl From<PathPointKind> for MarkerKind {
+    fn from(k: PathPointKind) -> MarkerKind {
+        match k {
+            PathPointKind::Auxiliary => MarkerKind::Auxiliary,
+            PathPointKind::Taught => MarkerKind::Taught,
+            PathPointKind::Bypass => MarkerKind::Bypass,
+            PathPointKind::Imported => MarkerKind::Imported,
+        }
+    }
+}
+
+impl MarkerKind {
+    /// The marker colour.
+    pub fn color(self) -> [f32; 4] {
+        match self {
+            MarkerKind::Auxiliary => palette::AUXILIARY,
+            MarkerKind::Taught => palette::TAUGHT,
+            MarkerKind::Bypass => palette::BYPASS,
+            MarkerKind::Imported => palette::IMPORTED,
+        }
+    }
+}
+
+/// A path point marker, part frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathMarker {
+    pub at: Point,
+    pub kind: MarkerKind,
+}
+
+/// The bypass clearance region drawn as wire lines, machine frame: the plane is a
+/// rectangle at `max.z` over the box's footprint, the cube the whole box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClearanceDraw {
+    pub min: Point,
+    pub max: Point,
+    /// The cube (all twelve edges) rather than the plane.
+    pub cube: bool,
+}
+
+impl ClearanceDraw {
+    /// The wire edges.
+    pub fn edges(&self) -> Vec<(Point, Point)> {
+        let (a, b) = (self.min, self.max);
+        let c = |x: bool, y: bool, z: bool| {
+            Point::new(
+                if x { b.x } else { a.x },
+                if y { b.y } else { a.y },
+                if z { b.z } else { a.z },
+            )
+        };
+        let ring = |z: bool| {
+            vec![
+                (c(false, false, z), c(true, false, z)),
+                (c(true, false, z), c(true, true, z)),
+                (c(true, true, z), c(false, true, z)),
+                (c(false, true, z), c(false, false, z)),
+            ]
+        };
+        let mut e = ring(true);
+        if self.cube {
+            e.extend(ring(false));
+            for (x, y) in [(false, false), (true, false), (true, true), (false, true)] {
+                e.push((c(x, y, false), c(x, y, true)));
+            }
+        }
+        e
     }
 }
 
@@ -70,6 +165,10 @@ pub struct Overlay {
     /// OP → MP approach lines and the guiding path, part frame.
     pub approaches: Vec<PathLine>,
     pub path: Vec<PathLine>,
+    /// Auxiliary, taught, bypass and imported points of the legs, part frame.
+    pub path_points: Vec<PathMarker>,
+    /// The bypass clearance plane or cube, when shown.
+    pub clearance: Option<ClearanceDraw>,
     /// First contact found by a path check, part frame.
     pub collision: Option<Point>,
     /// The haptic interface point when it is inside the part, machine frame.
@@ -93,30 +192,37 @@ impl Overlay {
         }
     }
 
-    /// Sets markers and lines from a plan: `approach[k]` is MP k's approach status and
-    /// `legs[k]` the status of the path from OP k to OP k+1 (missing entries: unchecked).
-    pub fn set_plan(&mut self, plan: &Plan, approach: &[SegmentStatus], legs: &[SegmentStatus]) {
+    /// Sets markers, lines and their colours from a plan: each approach line and each
+    /// leg (OP_k, its via points, OP_{k+1}) coloured by the status the plan holds, every
+    /// via point marked by kind, and the first collision (in path order) marked.
+    pub fn set_plan(&mut self, plan: &Plan) {
         self.mps = plan.points.iter().map(|m| m.point).collect();
         self.ops = plan.points.iter().map(|m| m.offset_point).collect();
-        let at = |s: &[SegmentStatus], k: usize| s.get(k).copied().unwrap_or_default();
         self.approaches = plan
             .points
             .iter()
-            .enumerate()
-            .map(|(k, m)| PathLine {
+            .map(|m| PathLine {
                 points: vec![m.offset_point, m.point],
-                status: at(approach, k),
+                status: (&m.approach_status).into(),
             })
             .collect();
-        self.path = plan
-            .points
-            .windows(2)
-            .enumerate()
-            .map(|(k, w)| PathLine {
-                points: vec![w[0].offset_point, w[1].offset_point],
-                status: at(legs, k),
+        self.path = (0..plan.legs.len())
+            .map(|k| PathLine {
+                points: plan.leg_points(k),
+                status: (&plan.status(plan::SegmentRef::Guiding(k))).into(),
+            })
+            .filter(|l| l.points.len() >= 2)
+            .collect();
+        self.path_points = plan
+            .legs
+            .iter()
+            .flat_map(|l| l.via.iter())
+            .map(|v| PathMarker {
+                at: v.at,
+                kind: v.kind.into(),
             })
             .collect();
+        self.collision = first_collision(plan).map(|c| c.point);
     }
 
     /// Appends this overlay's triangles to `solids`, its see-through triangles to `xray`
@@ -158,6 +264,24 @@ impl Overlay {
             let pts: Vec<Point> = l.points.iter().map(to_machine).collect();
             lines.polyline(&pts, self.line_width, l.status.color());
         }
+        for m in &self.path_points {
+            let p = to_machine(&m.at);
+            let color = m.kind.color();
+            match m.kind {
+                MarkerKind::Auxiliary => solids.ball(&p, r * 0.7, color),
+                MarkerKind::Taught => solids.ball(&p, r * 0.45, color),
+                MarkerKind::Bypass | MarkerKind::Imported => {
+                    let h = r * 0.6;
+                    let pose = Isometry::translation(p.x, p.y, p.z);
+                    solids.cuboid(&pose, &Vector::new(h, h, h), color)
+                }
+            }
+        }
+        if let Some(c) = &self.clearance {
+            for (a, b) in c.edges() {
+                lines.segment(&a, &b, self.line_width * 0.5, palette::CLEARANCE);
+            }
+        }
         if let Some(c) = &self.collision {
             solids.ball(&to_machine(c), r * 1.4, palette::COLLISION_POINT);
         }
@@ -173,13 +297,33 @@ impl Overlay {
     }
 }
 
+/// The first collision of the plan in the order the probe runs its segments.
+pub fn first_collision(plan: &Plan) -> Option<plan::SegmentCollision> {
+    plan.segments()
+        .into_iter()
+        .find_map(|seg| match plan.status(seg) {
+            plan::SegmentStatus::Colliding(c) => Some(c),
+            _ => None,
+        })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::plan::tests::sample_plan;
 
+    fn collision(point: Point) -> plan::SegmentStatus {
+        plan::SegmentStatus::Colliding(plan::SegmentCollision {
+            piece: 2,
+            t: 0.5,
+            point,
+            component: Component::ProbeBody,
+            obstacle: crate::haptics::collision::Obstacle::Part,
+        })
+    }
+
     #[test]
-    fn plan_markers_and_lines_follow_the_plan_and_its_statuses() {
+    fn plan_markers_lines_and_path_points_follow_the_plan_model() {
         let mut plan = sample_plan(5.0);
         plan.points.clear();
         for k in 0..3 {
@@ -188,21 +332,81 @@ mod tests {
                 .unwrap();
         }
         let n = plan.points.len();
+        let aux = Point::new(5.0, 3.0, 20.0);
+        let by = Point::new(15.0, -3.0, 30.0);
+        plan.legs[0].via = vec![plan::PathPoint {
+            at: aux,
+            kind: PathPointKind::Auxiliary,
+        }];
+        plan.legs[1].via = vec![
+            plan::PathPoint {
+                at: by,
+                kind: PathPointKind::Bypass,
+            },
+            plan::PathPoint {
+                at: by + Vector::x(),
+                kind: PathPointKind::Taught,
+            },
+        ];
+        plan.set_status(plan::SegmentRef::Approach(0), plan::SegmentStatus::Clear);
+        let hit = Point::new(1.0, 2.0, 3.0);
+        plan.set_status(plan::SegmentRef::Guiding(1), collision(hit));
+        // A later collision (approach 3) is not the first in path order.
+        plan.set_status(
+            plan::SegmentRef::Approach(2),
+            collision(Point::new(9.0, 9.0, 9.0)),
+        );
         let mut o = Overlay::new(Isometry::translation(0.0, 0.0, 10.0), 100.0);
-        o.set_plan(&plan, &[SegmentStatus::Clear], &[SegmentStatus::Colliding]);
+        o.set_plan(&plan);
         assert_eq!(o.approaches.len(), n);
         assert_eq!(o.path.len(), n - 1);
         assert_eq!(o.approaches[0].status, SegmentStatus::Clear);
         assert_eq!(o.approaches[1].status, SegmentStatus::Unchecked);
-        assert_eq!(o.path[0].status, SegmentStatus::Colliding);
-        assert_eq!(o.path[0].points[1], plan.points[1].offset_point);
+        assert_eq!(o.approaches[2].status, SegmentStatus::Colliding);
+        assert_eq!(o.path[0].status, SegmentStatus::Unchecked);
+        assert_eq!(o.path[1].status, SegmentStatus::Colliding);
+        // Legs are drawn through their via points.
+        assert_eq!(o.path[0].points, plan.leg_points(0));
+        assert_eq!(o.path[0].points[1], aux);
+        assert_eq!(o.path[1].points.len(), 4);
+        assert_eq!(o.collision, Some(hit));
+        let kinds: Vec<_> = o.path_points.iter().map(|m| m.kind).collect();
+        assert_eq!(
+            kinds,
+            [
+                MarkerKind::Auxiliary,
+                MarkerKind::Bypass,
+                MarkerKind::Taught
+            ]
+        );
         let (mut s, mut x, mut l) = (Solids::default(), Solids::default(), Lines::default());
         o.build(&mut s, &mut x, &mut l);
-        assert_eq!(l.vertices.len(), 6 * (n + n - 1));
+        // One line quad per straight piece: n approaches, 2 + 3 leg pieces.
+        assert_eq!(l.vertices.len(), 6 * (n + 5));
         // Lines are posed into the machine frame.
         let z = l.vertices[0].a[2] as f64;
         assert!((z - (plan.points[0].offset_point.z + 10.0)).abs() < 1e-4);
-        let mp = s.vertices.iter().filter(|v| v.color == palette::MP).count();
-        assert!(mp > 0 && x.vertices.is_empty());
+        let count = |c: [f32; 4]| s.vertices.iter().filter(|v| v.color == c).count();
+        assert!(count(palette::MP) > 0 && x.vertices.is_empty());
+        // Each kind its own marker: a ball (many vertices) or a cube (36).
+        assert_eq!(count(palette::BYPASS), 36);
+        assert!(count(palette::AUXILIARY) > 36 && count(palette::TAUGHT) > 36);
+        assert!(count(palette::COLLISION_POINT) > 0);
+    }
+
+    #[test]
+    fn the_clearance_plane_is_a_rectangle_and_the_cube_twelve_edges() {
+        let c = ClearanceDraw {
+            min: Point::new(0.0, 0.0, 0.0),
+            max: Point::new(1.0, 2.0, 3.0),
+            cube: false,
+        };
+        let e = c.edges();
+        assert_eq!(e.len(), 4);
+        assert!(e.iter().all(|(a, b)| a.z == 3.0 && b.z == 3.0));
+        let e = ClearanceDraw { cube: true, ..c }.edges();
+        assert_eq!(e.len(), 12);
+        let total: f64 = e.iter().map(|(a, b)| (b - a).norm()).sum();
+        assert!((total - 4.0 * (1.0 + 2.0 + 3.0)).abs() < 1e-12);
     }
 }

@@ -3,10 +3,16 @@
 //! MP sequence labels painted over the scene.
 
 pub mod panels;
+pub mod path_panel;
 
 use egui::{Panel, PointerButton, Sense, Ui};
 
+use std::path::PathBuf;
+
+use egui::{Key, Modifiers};
+
 use crate::app::editor::Editor;
+use crate::path::Action;
 use crate::render::Camera;
 
 /// What the status bar shows besides the editor's own state.
@@ -51,13 +57,82 @@ pub fn draw(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32, status: &Sta
                     .show(ui, |ui| panels::plan_panel(ui, ed));
                 egui::CollapsingHeader::new("Path")
                     .default_open(true)
-                    .show(ui, |ui| panels::path_panel(ui, ed));
+                    .show(ui, |ui| path_panel::path_panel(ui, ed));
                 egui::CollapsingHeader::new("Files")
                     .default_open(true)
                     .show(ui, |ui| panels::files_panel(ui, ed));
             });
         });
     egui::CentralPanel::no_frame().show(ui, |ui| viewport(ui, ed, view, ppp));
+    recovery_dialog(ui, ed);
+    shortcuts(ui, ed);
+}
+
+/// Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save, Ctrl+O open, Delete: the selected path
+/// point, else the selected MP. Not while a text field has the keyboard.
+fn shortcuts(ui: &Ui, ed: &mut Editor) {
+    if ui.ctx().egui_wants_keyboard_input() {
+        return;
+    }
+    let cmd_shift = Modifiers::COMMAND | Modifiers::SHIFT;
+    let (redo, undo, save, open, delete) = ui.input_mut(|i| {
+        (
+            i.consume_key(cmd_shift, Key::Z),
+            i.consume_key(Modifiers::COMMAND, Key::Z),
+            i.consume_key(Modifiers::COMMAND, Key::S),
+            i.consume_key(Modifiers::COMMAND, Key::O),
+            i.consume_key(Modifiers::NONE, Key::Delete),
+        )
+    });
+    if redo {
+        ed.action(Action::Redo);
+    } else if undo {
+        ed.action(Action::Undo);
+    }
+    if save {
+        let path = PathBuf::from(ed.save_field.trim());
+        ed.save(&path);
+    }
+    if open {
+        let path = PathBuf::from(ed.open_field.trim());
+        ed.open_in_background(&path);
+    }
+    if delete {
+        if let Some((segment, index)) = ed.path_point {
+            ed.action(Action::DeleteAux { segment, index });
+        } else if let Some(seq) = ed.selected_mp {
+            ed.action(Action::DeleteMp(seq));
+        }
+    }
+}
+
+/// The crash-recovery question: a recovery file newer than the project was found.
+fn recovery_dialog(ui: &Ui, ed: &mut Editor) {
+    let Some(rec) = &ed.recovery_offer else {
+        return;
+    };
+    let text = format!(
+        "A recovered plan ({} measuring points) from {} is newer than the project.\nIt holds changes that were not saved (the application did not close normally).",
+        rec.plan.points.len(),
+        rec.path.display()
+    );
+    let (mut restore, mut discard) = (false, false);
+    egui::Window::new("Recover unsaved work?")
+        .collapsible(false)
+        .resizable(false)
+        .anchor(egui::Align2::CENTER_CENTER, [0.0, 0.0])
+        .show(ui.ctx(), |ui| {
+            ui.label(text);
+            ui.horizontal(|ui| {
+                restore = ui.button("Restore recovered plan").clicked();
+                discard = ui.button("Discard it").clicked();
+            });
+        });
+    if restore {
+        ed.accept_recovery();
+    } else if discard {
+        ed.decline_recovery();
+    }
 }
 
 /// The 3D view's input and labels (the scene itself is drawn under the UI by the renderer).
@@ -83,7 +158,7 @@ fn viewport(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32) {
             let (x, y) = px(p);
             ed.hover(x, y, view[0], view[1]);
         }
-        None => ed.hover_tip = None,
+        None => ed.unhover(),
         _ => {}
     }
     if resp.clicked() {

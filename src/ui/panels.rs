@@ -8,6 +8,7 @@ use crate::app::editor::Editor;
 use crate::geometry::Units;
 use crate::machine::head::{A_RANGE_DEG, B_RANGE_DEG, INDEX_STEP_DEG};
 use crate::machine::{Catalog, HeadAngles};
+use crate::path::Action;
 use crate::plan::label;
 use crate::render::{SegmentStatus, Shading, ViewPreset};
 
@@ -181,14 +182,22 @@ pub fn plan_panel(ui: &mut Ui, ed: &mut Editor) {
         }
     });
     ui.label("click the part to add a measuring point");
-    let mut action: Option<(usize, i32)> = None;
+    let mut action: Option<Action> = None;
+    let mut select = None;
+    let n = s.plan.points.len();
     egui::Grid::new("mp table").striped(true).show(ui, |ui| {
         for h in ["MP", "x", "y", "z", "normal", "approach", ""] {
             ui.strong(h);
         }
         ui.end_row();
         for (k, m) in s.plan.points.iter().enumerate() {
-            ui.label(label(k + 1));
+            let seq = k + 1;
+            if ui
+                .selectable_label(ed.selected_mp == Some(seq), label(seq))
+                .clicked()
+            {
+                select = Some(seq);
+            }
             for c in 0..3 {
                 ui.label(format!("{:.3}", m.point[c]));
             }
@@ -196,44 +205,45 @@ pub fn plan_panel(ui: &mut Ui, ed: &mut Editor) {
                 "{:.2} {:.2} {:.2}",
                 m.normal.x, m.normal.y, m.normal.z
             ));
-            let st = s.approach_status.get(k).copied().unwrap_or_default();
+            let st = SegmentStatus::from(&m.approach_status);
             ui.colored_label(status_color(st), status_name(st));
             ui.horizontal(|ui| {
-                if ui.small_button("up").clicked() {
-                    action = Some((k, -1));
+                if ui.small_button("up").clicked() && seq > 1 {
+                    action = Some(Action::MoveMp {
+                        from: seq,
+                        to: seq - 1,
+                    });
                 }
-                if ui.small_button("down").clicked() {
-                    action = Some((k, 1));
+                if ui.small_button("down").clicked() && seq < n {
+                    action = Some(Action::MoveMp {
+                        from: seq,
+                        to: seq + 1,
+                    });
                 }
                 if ui.small_button("delete").clicked() {
-                    action = Some((k, 0));
+                    action = Some(Action::DeleteMp(seq));
+                }
+                if ui.small_button("insert before").clicked() {
+                    action = Some(Action::InsertMpAt(seq));
                 }
             });
             ui.end_row();
         }
     });
-    let delete = ui.input(|i| i.key_pressed(egui::Key::Delete)) && !s.plan.points.is_empty();
-    let n = s.plan.points.len();
-    let edited = match action {
-        Some((k, 0)) => s.plan.remove_measuring_point(k + 1).is_some(),
-        Some((k, d)) => {
-            let j = k as i64 + d as i64;
-            if j >= 0 && (j as usize) < n {
-                s.plan.points.swap(k, j as usize);
-                true
-            } else {
-                false
-            }
-        }
-        None if delete => s.plan.remove_measuring_point(n).is_some(),
-        None => false,
-    };
-    if edited || approach_changed {
+    if let Some(seq) = select {
+        ed.selected_mp = Some(seq);
+        ed.path_point = None;
+    }
+    if approach_changed {
         ed.plan_edited();
+    }
+    if let Some(a) = action {
+        ed.action(a);
     }
 }
 
-fn status_name(s: SegmentStatus) -> &'static str {
+/// The name of a drawn status.
+pub fn status_name(s: SegmentStatus) -> &'static str {
     match s {
         SegmentStatus::Unchecked => "unchecked",
         SegmentStatus::Clear => "clear",
@@ -241,53 +251,19 @@ fn status_name(s: SegmentStatus) -> &'static str {
     }
 }
 
-fn status_color(s: SegmentStatus) -> egui::Color32 {
+/// The egui colour of a drawn status.
+pub fn status_color(s: SegmentStatus) -> egui::Color32 {
     let [r, g, b, _] = s.color();
     egui::Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
 }
 
-/// The path: check (swept, whole assembly) and per-segment status.
-pub fn path_panel(ui: &mut Ui, ed: &mut Editor) {
-    let busy = ed.busy.is_some();
-    let Some(s) = &ed.session else { return };
-    let n = s.plan.points.len();
-    ui.label(format!(
-        "guiding path: {n} OPs linked in sequence, {} segments",
-        n.saturating_sub(1)
-    ));
-    for (k, st) in s.leg_status.iter().enumerate() {
-        ui.colored_label(
-            status_color(*st),
-            format!("OP{} -> OP{}: {}", k + 1, k + 2, status_name(*st)),
-        );
-    }
-    if let Some(c) = &s.collision {
-        ui.label(format!(
-            "first collision at ({:.2}, {:.2}, {:.2})",
-            c.x, c.y, c.z
-        ));
-    }
-    if ui
-        .add_enabled(!busy && n > 0, egui::Button::new("Check path"))
-        .clicked()
-    {
-        ed.check_in_background();
-    }
-}
-
 /// Files: save / open the project, export DMIS.
 pub fn files_panel(ui: &mut Ui, ed: &mut Editor) {
-    let save = ui.input(|i| i.modifiers.command && i.key_pressed(egui::Key::S));
     ui.horizontal(|ui| {
         ui.text_edit_singleline(&mut ed.save_field);
-        if (ui.button("Save plan").clicked() || save) && ed.session.is_some() {
+        if ui.button("Save plan").clicked() {
             let path = PathBuf::from(ed.save_field.trim());
-            if let Some(s) = &mut ed.session {
-                ed.message = match s.save(&path) {
-                    Ok(()) => format!("saved {}", path.display()),
-                    Err(e) => format!("cannot save: {e:#}"),
-                };
-            }
+            ed.save(&path);
         }
     });
     if ui.button("Open this plan").clicked() {
@@ -297,13 +273,8 @@ pub fn files_panel(ui: &mut Ui, ed: &mut Editor) {
     ui.horizontal(|ui| {
         ui.text_edit_singleline(&mut ed.dmis_field);
         if ui.button("Export DMIS").clicked() {
-            if let Some(s) = &ed.session {
-                let path = PathBuf::from(ed.dmis_field.trim());
-                ed.message = match s.export_dmis(&path) {
-                    Ok(()) => format!("wrote {}", path.display()),
-                    Err(e) => format!("cannot export: {e:#}"),
-                };
-            }
+            let path = PathBuf::from(ed.dmis_field.trim());
+            ed.export_dmis(&path);
         }
     });
 }
