@@ -140,14 +140,7 @@ impl Editor {
         let tx = self.tx.clone();
         self.busy = Some(format!("opening {}", path.display()));
         std::thread::spawn(move || {
-            let opened = if path
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("ron"))
-            {
-                Session::open_plan(&path)
-            } else {
-                Session::open_part(&path, units)
-            };
+            let opened = open_session(&path, units);
             let result = opened
                 .map(|s| {
                     let data = PartMeshData::from_mesh(s.scene.part.mesh());
@@ -160,7 +153,7 @@ impl Editor {
 
     /// Opens synchronously (for tests and the first frame's fallback).
     pub fn open_now(&mut self, path: &Path) -> anyhow::Result<()> {
-        let s = Session::open(path)?;
+        let s = open_session(path, self.units)?;
         let data = PartMeshData::from_mesh(s.scene.part.mesh());
         self.install(path, s, data);
         Ok(())
@@ -541,6 +534,18 @@ pub fn apply_touch(o: &mut Overlay, t: &Touch) {
     }
     o.ghost_hip = ((t.hip - t.proxy).norm() > 1e-6).then_some(t.hip);
     o.force = (t.force.norm() > 1e-9).then_some((t.proxy, t.force));
+}
+
+/// A plan (`.ron`) or a part file in `units`.
+fn open_session(path: &Path, units: Units) -> anyhow::Result<Session> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ron"))
+    {
+        Session::open_plan(path)
+    } else {
+        Session::open_part(path, units)
+    }
 }
 
 /// Where an auxiliary-tool click puts the point (part frame): where the tip touches the
