@@ -84,6 +84,8 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
             .args(["--exit-after-frames", "100000"])
             .env("DISPLAY", &display)
             .env("XDG_RUNTIME_DIR", &runtime)
+            // Autosave of the untitled plan goes to the test's folder, not the user's.
+            .env("XDG_STATE_HOME", dir.path().join("state"))
             .env(
                 "WGPU_BACKEND",
                 std::env::var("WGPU_BACKEND").unwrap_or("vulkan".into()),

@@ -568,3 +568,71 @@ impl Default for Editor {
         Editor::new()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::app::session::sample_part_path;
+    use crate::haptics::collision::{InvalidContact, Obstacle};
+
+    #[test]
+    fn hovering_the_part_presses_the_stylus_and_the_overlay_shows_ghost_force_and_probe() {
+        let mut ed = Editor::new();
+        ed.autosave_config.untitled = None;
+        ed.open_now(&sample_part_path()).unwrap();
+        let view = [800, 600];
+        ed.view(ViewPreset::Top, view[0], view[1]);
+        let bb = machine_aabb(&ed.session.as_ref().unwrap().scene);
+        let [x, y, _] = ed.camera.project(&bb.center(), view[0], view[1]).unwrap();
+        ed.hover(x, y, view[0], view[1]);
+        let t = ed.touch.expect("the ray hits the part");
+        assert_eq!(t.contact.label(), "tip");
+        // Pressed PRESS_DEPTH past the surface: the HIP is inside, the proxy on the
+        // surface, the force pushes back up (top view: against the ray).
+        assert!((t.hip - t.proxy).norm() > 0.1, "{t:?}");
+        assert!(t.force.z > 0.0, "{t:?}");
+        let o = ed.overlay();
+        assert_eq!(o.ghost_hip, Some(t.hip));
+        assert_eq!(o.force, Some((t.proxy, t.force)));
+        assert_eq!(o.invalid, None);
+        // The probe is drawn where the servo put the proxy.
+        let probe = o.probe.expect("probe drawn");
+        let tip = probe
+            .components()
+            .iter()
+            .find(|c| c.component == Component::Tip)
+            .map(|c| c.pose.translation.vector)
+            .unwrap();
+        assert!((Point::from(tip) - t.proxy).norm() < 1e-9);
+        ed.unhover();
+        let o = ed.overlay();
+        assert!(o.ghost_hip.is_none() && o.force.is_none());
+    }
+
+    #[test]
+    fn an_invalid_contact_paints_that_component_and_a_free_stylus_nothing() {
+        let mut o = Overlay::default();
+        let p = Point::new(1.0, 2.0, 3.0);
+        let touch = |contact| Touch {
+            contact,
+            tip: p,
+            hip: p,
+            proxy: p,
+            force: Vector::zeros(),
+        };
+        apply_touch(
+            &mut o,
+            &touch(Contact::Invalid {
+                collision: InvalidContact {
+                    component: Component::Stylus,
+                    obstacle: Obstacle::Part,
+                },
+                tip: None,
+            }),
+        );
+        assert_eq!(o.invalid, Some(Component::Stylus));
+        assert!(o.ghost_hip.is_none() && o.force.is_none());
+        apply_touch(&mut o, &touch(Contact::None));
+        assert_eq!(o.invalid, None);
+    }
+}
