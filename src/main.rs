@@ -24,6 +24,16 @@ struct Cli {
     /// Close the window after this many frames (tests, screenshots).
     #[arg(long)]
     exit_after_frames: Option<u64>,
+    /// Window size in pixels, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x800")]
+    size: String,
+    /// Print the window's button positions and status messages on stdout (for tests
+    /// that drive the window with the mouse).
+    #[arg(long)]
+    report_ui: bool,
+    /// Autosave interval, seconds (default 120).
+    #[arg(long)]
+    autosave_secs: Option<f64>,
 }
 
 #[derive(Subcommand)]
@@ -199,7 +209,12 @@ fn run(cli: Cli) -> Result<()> {
                 .open
                 .unwrap_or_else(hvcmm::app::session::sample_part_path),
             exit_after_frames: cli.exit_after_frames,
-            size: [1280, 800],
+            size: hvcmm::render::shot::parse_size(&cli.size).map_err(anyhow::Error::msg)?,
+            report_ui: cli.report_ui,
+            autosave_interval: cli
+                .autosave_secs
+                .filter(|s| s.is_finite() && *s >= 0.0)
+                .map(std::time::Duration::from_secs_f64),
         }),
         Some(Command::Demo) => run_demo(),
         Some(Command::Render {

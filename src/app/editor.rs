@@ -4,6 +4,7 @@
 //! over a channel, so the UI thread never waits for them. Path edits go through the
 //! session's [`PathWorkspace`] as [`Action`]s — the same code scripts run.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::time::Instant;
@@ -92,6 +93,10 @@ pub struct Editor {
     pub autosave: Option<PlanAutosave>,
     /// A recovered plan waiting for the operator's answer.
     pub recovery_offer: Option<Recovered>,
+    /// The folder the Part panel's file list shows.
+    pub browse_dir: PathBuf,
+    /// Centres of the named buttons drawn this frame, egui points (for `--report-ui`).
+    pub widgets: BTreeMap<String, [f32; 2]>,
     /// Bumped at every plan edit; stale check results are dropped.
     generation: u64,
     tx: Sender<Done>,
@@ -127,6 +132,8 @@ impl Editor {
             autosave_config: AutosaveConfig::default(),
             autosave: None,
             recovery_offer: None,
+            browse_dir: PathBuf::from("."),
+            widgets: BTreeMap::new(),
             generation: 0,
             tx,
             rx,
@@ -135,6 +142,9 @@ impl Editor {
 
     /// Opens a part or plan on a worker thread (mesh loading, BVH and GPU data).
     pub fn open_in_background(&mut self, path: &Path) {
+        if let Some(dir) = path.parent().filter(|d| d.is_dir()) {
+            self.browse_dir = dir.to_path_buf();
+        }
         let path = path.to_path_buf();
         let units = self.units;
         let tx = self.tx.clone();

@@ -26,6 +26,12 @@ pub struct WindowOptions {
     pub exit_after_frames: Option<u64>,
     /// Inner size, physical pixels.
     pub size: [u32; 2],
+    /// Print the named buttons' screen positions and every status message on stdout
+    /// (`hvcmm: widget NAME at X,Y` in window pixels, `hvcmm: message TEXT`), so a
+    /// test can drive the window with a real mouse.
+    pub report_ui: bool,
+    /// Autosave interval (default two minutes).
+    pub autosave_interval: Option<std::time::Duration>,
 }
 
 struct Gfx {
@@ -110,6 +116,8 @@ struct App {
     announced: bool,
     pending_free: Vec<egui::TextureId>,
     error: Option<anyhow::Error>,
+    /// What `report_ui` printed last.
+    reported: (std::collections::BTreeMap<String, [i64; 2]>, String),
 }
 
 impl App {
@@ -146,6 +154,9 @@ impl App {
         g.egui_state
             .handle_platform_output(&g.window, out.platform_output);
         let ppp = out.pixels_per_point;
+        if self.opts.report_ui {
+            report_ui(&self.editor, ppp, &mut self.reported);
+        }
         let prims = g.ctx.tessellate(out.shapes, ppp);
         // Apply the texture changes now; frees wait until this frame has been submitted
         // (done at the start of the next frame), as the frame may still use them.
@@ -281,6 +292,25 @@ impl ApplicationHandler for App {
     }
 }
 
+/// Prints widget positions that changed and a new status message.
+fn report_ui(
+    ed: &Editor,
+    ppp: f32,
+    last: &mut (std::collections::BTreeMap<String, [i64; 2]>, String),
+) {
+    for (name, c) in &ed.widgets {
+        let at = [(c[0] * ppp).round() as i64, (c[1] * ppp).round() as i64];
+        if last.0.get(name) != Some(&at) {
+            println!("hvcmm: widget {name} at {},{}", at[0], at[1]);
+            last.0.insert(name.clone(), at);
+        }
+    }
+    if ed.message != last.1 {
+        println!("hvcmm: message {}", ed.message.replace('\n', " "));
+        last.1 = ed.message.clone();
+    }
+}
+
 /// Opens the window and runs until it is closed (or `exit_after_frames`).
 pub fn run_window(opts: WindowOptions) -> Result<()> {
     let el = EventLoop::new().context("cannot start the window system (is DISPLAY set?)")?;
@@ -295,7 +325,11 @@ pub fn run_window(opts: WindowOptions) -> Result<()> {
         announced: false,
         pending_free: Vec::new(),
         error: None,
+        reported: Default::default(),
     };
+    if let Some(i) = app.opts.autosave_interval {
+        app.editor.autosave_config.interval = i;
+    }
     el.run_app(&mut app)
         .context("the window's event loop failed")?;
     if let Some(e) = app.error {

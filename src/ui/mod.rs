@@ -4,6 +4,7 @@
 
 pub mod panels;
 pub mod path_panel;
+pub mod toolbar;
 
 use egui::{Panel, PointerButton, Sense, Ui};
 
@@ -27,6 +28,7 @@ pub struct StatusInfo {
 /// Lays out one frame of the UI. `view` is the window size in physical pixels and
 /// `ppp` egui's pixels per point.
 pub fn draw(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32, status: &StatusInfo) {
+    ed.widgets.clear();
     Panel::bottom("status").show(ui, |ui| {
         ui.horizontal(|ui| {
             ui.label(format!(
@@ -40,6 +42,7 @@ pub fn draw(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32, status: &Sta
             ui.label(ed.message.as_str());
         });
     });
+    Panel::top("tools").show(ui, |ui| toolbar::toolbar(ui, ed));
     Panel::left("panels")
         .resizable(true)
         .default_size(360.0)
@@ -49,6 +52,9 @@ pub fn draw(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32, status: &Sta
                 egui::CollapsingHeader::new("Part")
                     .default_open(true)
                     .show(ui, |ui| panels::part_panel(ui, ed, view));
+                egui::CollapsingHeader::new("Files on disk")
+                    .default_open(true)
+                    .show(ui, |ui| toolbar::file_list(ui, ed));
                 egui::CollapsingHeader::new("Probe")
                     .default_open(true)
                     .show(ui, |ui| panels::probe_panel(ui, ed));
