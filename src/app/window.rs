@@ -27,7 +27,8 @@ pub struct WindowOptions {
     /// Inner size, physical pixels.
     pub size: [u32; 2],
     /// Print the named buttons' screen positions and every status message on stdout
-    /// (`hvcmm: widget NAME at X,Y` in window pixels, `hvcmm: message TEXT`), so a
+    /// (`hvcmm: widget NAME at X,Y` in window pixels, `hvcmm: widget NAME gone`,
+    /// `hvcmm: message TEXT`), so a
     /// test can drive the window with a real mouse.
     pub report_ui: bool,
     /// Autosave interval (default two minutes).
@@ -304,6 +305,16 @@ fn report_ui(
             println!("hvcmm: widget {name} at {},{}", at[0], at[1]);
             last.0.insert(name.clone(), at);
         }
+    }
+    let gone: Vec<String> = last
+        .0
+        .keys()
+        .filter(|k| !ed.widgets.contains_key(*k))
+        .cloned()
+        .collect();
+    for name in gone {
+        println!("hvcmm: widget {name} gone");
+        last.0.remove(&name);
     }
     if ed.message != last.1 {
         println!("hvcmm: message {}", ed.message.replace('\n', " "));
