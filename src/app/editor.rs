@@ -31,7 +31,7 @@ enum Done {
     /// A long action ran on copies of the plan and scene with the session's workspace.
     Applied {
         generation: u64,
-        workspace: PathWorkspace,
+        workspace: Box<PathWorkspace>,
         plan: Box<Plan>,
         result: Result<Vec<String>, ActionError>,
     },
@@ -233,7 +233,7 @@ impl Editor {
                 let result = workspace.apply(&action, &mut plan, &mut scene);
                 let _ = tx.send(Done::Applied {
                     generation,
-                    workspace,
+                    workspace: Box::new(workspace),
                     plan,
                     result,
                 });
@@ -305,7 +305,7 @@ impl Editor {
                     result,
                 } => {
                     let Some(s) = &mut self.session else { continue };
-                    s.workspace = workspace;
+                    s.workspace = *workspace;
                     if generation != self.generation {
                         self.message = "the plan changed while the job ran; run it again".into();
                         continue;

@@ -46,6 +46,7 @@ pub fn draw(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32, status: &Sta
     Panel::left("panels")
         .resizable(true)
         .default_size(360.0)
+        .max_size(460.0)
         .show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.heading("HVCMM");

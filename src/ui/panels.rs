@@ -185,51 +185,55 @@ pub fn plan_panel(ui: &mut Ui, ed: &mut Editor) {
     let mut action: Option<Action> = None;
     let mut select = None;
     let n = s.plan.points.len();
-    egui::Grid::new("mp table").striped(true).show(ui, |ui| {
-        for h in ["MP", "x", "y", "z", "normal", "approach", ""] {
-            ui.strong(h);
-        }
-        ui.end_row();
-        for (k, m) in s.plan.points.iter().enumerate() {
-            let seq = k + 1;
-            if ui
-                .selectable_label(ed.selected_mp == Some(seq), label(seq))
-                .clicked()
-            {
-                select = Some(seq);
-            }
-            for c in 0..3 {
-                ui.label(format!("{:.3}", m.point[c]));
-            }
-            ui.label(format!(
-                "{:.2} {:.2} {:.2}",
-                m.normal.x, m.normal.y, m.normal.z
-            ));
-            let st = SegmentStatus::from(&m.approach_status);
-            ui.colored_label(status_color(st), status_name(st));
-            ui.horizontal(|ui| {
-                if ui.small_button("up").clicked() && seq > 1 {
-                    action = Some(Action::MoveMp {
-                        from: seq,
-                        to: seq - 1,
+    egui::ScrollArea::horizontal()
+        .id_salt("mp table scroll")
+        .show(ui, |ui| {
+            egui::Grid::new("mp table").striped(true).show(ui, |ui| {
+                for h in ["MP", "x", "y", "z", "normal", "approach", ""] {
+                    ui.strong(h);
+                }
+                ui.end_row();
+                for (k, m) in s.plan.points.iter().enumerate() {
+                    let seq = k + 1;
+                    if ui
+                        .selectable_label(ed.selected_mp == Some(seq), label(seq))
+                        .clicked()
+                    {
+                        select = Some(seq);
+                    }
+                    for c in 0..3 {
+                        ui.label(format!("{:.3}", m.point[c]));
+                    }
+                    ui.label(format!(
+                        "{:.2} {:.2} {:.2}",
+                        m.normal.x, m.normal.y, m.normal.z
+                    ));
+                    let st = SegmentStatus::from(&m.approach_status);
+                    ui.colored_label(status_color(st), status_name(st));
+                    ui.horizontal(|ui| {
+                        if ui.small_button("up").clicked() && seq > 1 {
+                            action = Some(Action::MoveMp {
+                                from: seq,
+                                to: seq - 1,
+                            });
+                        }
+                        if ui.small_button("down").clicked() && seq < n {
+                            action = Some(Action::MoveMp {
+                                from: seq,
+                                to: seq + 1,
+                            });
+                        }
+                        if ui.small_button("delete").clicked() {
+                            action = Some(Action::DeleteMp(seq));
+                        }
+                        if ui.small_button("insert before").clicked() {
+                            action = Some(Action::InsertMpAt(seq));
+                        }
                     });
-                }
-                if ui.small_button("down").clicked() && seq < n {
-                    action = Some(Action::MoveMp {
-                        from: seq,
-                        to: seq + 1,
-                    });
-                }
-                if ui.small_button("delete").clicked() {
-                    action = Some(Action::DeleteMp(seq));
-                }
-                if ui.small_button("insert before").clicked() {
-                    action = Some(Action::InsertMpAt(seq));
+                    ui.end_row();
                 }
             });
-            ui.end_row();
-        }
-    });
+        });
     if let Some(seq) = select {
         ed.selected_mp = Some(seq);
         ed.path_point = None;
