@@ -132,7 +132,15 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let display = format!(":{}", 250 + std::process::id() % 200);
+    // A display with no socket or lock left by an earlier server.
+    let n = (0..200)
+        .map(|k| 250 + (std::process::id() + k) % 200)
+        .find(|n| {
+            !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+                && !Path::new(&format!("/tmp/.X{n}-lock")).exists()
+        })
+        .expect("a free X display number");
+    let display = format!(":{n}");
     let runtime = dir.path().join("xdg");
     std::fs::create_dir(&runtime).unwrap();
     #[cfg(unix)]
@@ -166,7 +174,7 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
                 std::env::var("WGPU_BACKEND").unwrap_or("vulkan".into()),
             )
             .stdout(Stdio::piped())
-            .stderr(Stdio::null())
+            .stderr(std::fs::File::create(dir.path().join("stderr.txt")).unwrap())
             .spawn()
             .expect("hvcmm starts"),
     );
@@ -192,7 +200,8 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
         }
     };
     let Some(ready) = ready else {
-        assert!(!required, "the window never became ready");
+        let err = std::fs::read_to_string(dir.path().join("stderr.txt")).unwrap_or_default();
+        assert!(!required, "the window never became ready: {err}");
         eprintln!("note: person test skipped, the window did not open");
         return;
     };

@@ -51,7 +51,15 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let display = format!(":{}", 50 + std::process::id() % 200);
+    // A display with no socket or lock left by an earlier server.
+    let n = (0..200)
+        .map(|k| 50 + (std::process::id() + k) % 200)
+        .find(|n| {
+            !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+                && !Path::new(&format!("/tmp/.X{n}-lock")).exists()
+        })
+        .expect("a free X display number");
+    let display = format!(":{n}");
     let runtime = dir.path().join("xdg");
     std::fs::create_dir(&runtime).unwrap();
     #[cfg(unix)]
