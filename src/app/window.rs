@@ -14,7 +14,7 @@ use winit::window::{Window, WindowId};
 
 use super::editor::Editor;
 use crate::render::offscreen::{describe_adapter, request_device};
-use crate::render::{Overlay, SceneRenderer};
+use crate::render::SceneRenderer;
 use crate::ui::StatusInfo;
 
 /// How the window starts.
@@ -26,6 +26,13 @@ pub struct WindowOptions {
     pub exit_after_frames: Option<u64>,
     /// Inner size, physical pixels.
     pub size: [u32; 2],
+    /// Print the named buttons' screen positions and every status message on stdout
+    /// (`hvcmm: widget NAME at X,Y` in window pixels, `hvcmm: widget NAME gone`,
+    /// `hvcmm: message TEXT`), so a
+    /// test can drive the window with a real mouse.
+    pub report_ui: bool,
+    /// Autosave interval (default two minutes).
+    pub autosave_interval: Option<std::time::Duration>,
 }
 
 struct Gfx {
@@ -110,12 +117,14 @@ struct App {
     announced: bool,
     pending_free: Vec<egui::TextureId>,
     error: Option<anyhow::Error>,
+    /// What `report_ui` printed last.
+    reported: (std::collections::BTreeMap<String, [i64; 2]>, String),
 }
 
 impl App {
     fn frame(&mut self, el: &ActiveEventLoop) {
         let Some(g) = &mut self.gfx else { return };
-        self.editor.poll_jobs();
+        self.editor.tick(Instant::now());
         let size = [g.config.width, g.config.height];
         if let Some(data) = self.editor.pending_part.take() {
             g.scene.set_part_data(&g.device, &data);
@@ -146,6 +155,9 @@ impl App {
         g.egui_state
             .handle_platform_output(&g.window, out.platform_output);
         let ppp = out.pixels_per_point;
+        if self.opts.report_ui {
+            report_ui(&self.editor, ppp, &mut self.reported);
+        }
         let prims = g.ctx.tessellate(out.shapes, ppp);
         // Apply the texture changes now; frees wait until this frame has been submitted
         // (done at the start of the next frame), as the frame may still use them.
@@ -171,10 +183,7 @@ impl App {
         };
         let view = frame.texture.create_view(&Default::default());
         let mut enc = g.device.create_command_encoder(&Default::default());
-        let overlay = match &self.editor.session {
-            Some(s) => s.overlay(self.editor.tip()),
-            None => Overlay::default(),
-        };
+        let overlay = self.editor.overlay();
         g.scene.render(
             &g.device,
             &g.queue,
@@ -238,6 +247,7 @@ impl App {
             .exit_after_frames
             .is_some_and(|n| self.frames >= n)
         {
+            self.editor.quit_autosave();
             el.exit();
         }
     }
@@ -265,7 +275,10 @@ impl ApplicationHandler for App {
         let Some(g) = &mut self.gfx else { return };
         let _ = g.egui_state.on_window_event(&g.window, &event);
         match event {
-            WindowEvent::CloseRequested => el.exit(),
+            WindowEvent::CloseRequested => {
+                self.editor.quit_autosave();
+                el.exit()
+            }
             WindowEvent::Resized(size) => g.resize(size),
             WindowEvent::RedrawRequested => self.frame(el),
             _ => {}
@@ -277,6 +290,35 @@ impl ApplicationHandler for App {
         if let Some(g) = &self.gfx {
             g.window.request_redraw();
         }
+    }
+}
+
+/// Prints widget positions that changed and a new status message.
+fn report_ui(
+    ed: &Editor,
+    ppp: f32,
+    last: &mut (std::collections::BTreeMap<String, [i64; 2]>, String),
+) {
+    for (name, c) in &ed.widgets {
+        let at = [(c[0] * ppp).round() as i64, (c[1] * ppp).round() as i64];
+        if last.0.get(name) != Some(&at) {
+            println!("hvcmm: widget {name} at {},{}", at[0], at[1]);
+            last.0.insert(name.clone(), at);
+        }
+    }
+    let gone: Vec<String> = last
+        .0
+        .keys()
+        .filter(|k| !ed.widgets.contains_key(*k))
+        .cloned()
+        .collect();
+    for name in gone {
+        println!("hvcmm: widget {name} gone");
+        last.0.remove(&name);
+    }
+    if ed.message != last.1 {
+        println!("hvcmm: message {}", ed.message.replace('\n', " "));
+        last.1 = ed.message.clone();
     }
 }
 
@@ -294,7 +336,11 @@ pub fn run_window(opts: WindowOptions) -> Result<()> {
         announced: false,
         pending_free: Vec::new(),
         error: None,
+        reported: Default::default(),
     };
+    if let Some(i) = app.opts.autosave_interval {
+        app.editor.autosave_config.interval = i;
+    }
     el.run_app(&mut app)
         .context("the window's event loop failed")?;
     if let Some(e) = app.error {
