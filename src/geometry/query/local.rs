@@ -9,15 +9,28 @@
 //! `radius` of `center`, and every such leaf lies under one of the listed subtrees (the
 //! collection descends every node whose box is within `radius`). A query all of whose
 //! candidates lie within `radius` of `center` therefore sees all of them.
+//!
+//! Where the leaves within the radius hold at most [`TRIANGLE_CAPACITY`] triangles (the
+//! usual case on the tip's scale), the neighbourhood also keeps those triangles
+//! themselves, in a compact array of boxes plus their precomputed sweep data
+//! ([`PreparedTriangle`]): a sweep or a closest-point query is then a linear scan that
+//! rejects most of them on the box alone and never touches the tree. The scan runs the
+//! same per-triangle arithmetic as the tree search and keeps the same
+//! (lowest `t` / distance, then lowest index) winner, so the answer is identical.
 
 use super::closest_point::ClosestPoint;
-use super::sphere_cast::{SphereHit, CONTACT_SLACK};
+use super::sphere_cast::{
+    cast_sphere_prepared, triangle_box, PreparedTriangle, SphereHit, CONTACT_SLACK,
+};
+use super::triangle::closest_point_on_triangle;
 use crate::geometry::bvh::TRAVERSAL_STACK;
 use crate::geometry::part::Part;
 use crate::math::{Point, Vector};
 
 /// Most subtrees a neighbourhood lists.
 pub const NEIGHBOURHOOD_CAPACITY: usize = 48;
+/// Most triangles a neighbourhood keeps for the linear scan (more: tree search only).
+pub const TRIANGLE_CAPACITY: usize = 128;
 /// Stack size of a traversal started from up to that many seeds.
 pub(crate) const SEEDED_STACK: usize = TRAVERSAL_STACK + NEIGHBOURHOOD_CAPACITY;
 
@@ -29,6 +42,12 @@ pub struct Neighbourhood {
     radius: f64,
     seeds: [u32; NEIGHBOURHOOD_CAPACITY],
     len: usize,
+    /// Number of cached triangles; meaningful only when `has_tris`.
+    n_tris: usize,
+    has_tris: bool,
+    tri_ids: [u32; TRIANGLE_CAPACITY],
+    tri_boxes: [[[f64; 3]; 2]; TRIANGLE_CAPACITY],
+    tri_prep: [PreparedTriangle; TRIANGLE_CAPACITY],
 }
 
 impl Default for Neighbourhood {
@@ -39,6 +58,11 @@ impl Default for Neighbourhood {
             radius: -1.0,
             seeds: [0; NEIGHBOURHOOD_CAPACITY],
             len: 0,
+            n_tris: 0,
+            has_tris: false,
+            tri_ids: [0; TRIANGLE_CAPACITY],
+            tri_boxes: [[[0.0; 3]; 2]; TRIANGLE_CAPACITY],
+            tri_prep: [PreparedTriangle::EMPTY; TRIANGLE_CAPACITY],
         }
     }
 }
@@ -61,6 +85,7 @@ impl Neighbourhood {
     pub fn fill(&mut self, part: &Part, center: &Point, radius: f64) -> bool {
         self.radius = -1.0;
         self.len = 0;
+        self.has_tris = false;
         let nodes = part.bvh().nodes();
         if nodes.is_empty()
             || !super::non_negative(radius)
@@ -100,7 +125,52 @@ impl Neighbourhood {
         self.part_id = part.id();
         self.center = *center;
         self.radius = radius;
+        self.has_tris = self.collect_triangles(part, r2);
         true
+    }
+
+    /// Copies the triangles of every leaf within `sqrt(r2)` of the centre (under the
+    /// seeds) into the scan arrays; false if they do not fit.
+    fn collect_triangles(&mut self, part: &Part, r2: f64) -> bool {
+        let nodes = part.bvh().nodes();
+        let mut n = 0usize;
+        let mut stack = [0u32; SEEDED_STACK];
+        let mut sp = 0;
+        for &s in &self.seeds[..self.len] {
+            stack[sp] = s;
+            sp += 1;
+        }
+        while sp > 0 {
+            sp -= 1;
+            let node = &nodes[stack[sp] as usize];
+            if node.is_leaf() {
+                for (tri, corners) in part.leaf(node) {
+                    if n == TRIANGLE_CAPACITY {
+                        self.n_tris = 0;
+                        return false;
+                    }
+                    self.tri_ids[n] = tri;
+                    self.tri_boxes[n] = triangle_box(corners);
+                    self.tri_prep[n] = PreparedTriangle::new(corners);
+                    n += 1;
+                }
+                continue;
+            }
+            for child in [node.first + 1, node.first] {
+                if nodes[child as usize].distance_squared(&self.center) <= r2 {
+                    stack[sp] = child;
+                    sp += 1;
+                }
+            }
+        }
+        self.n_tris = n;
+        true
+    }
+
+    /// Whether this neighbourhood keeps its triangles for the linear scan (see the
+    /// module docs); its queries give the same answers either way.
+    pub fn has_triangles(&self) -> bool {
+        self.radius >= 0.0 && self.has_tris
     }
 
     /// Number of listed subtrees.
@@ -114,16 +184,18 @@ impl Neighbourhood {
     }
 
     /// Makes sure this neighbourhood covers `reach` around `p`, refilling it around `p`
-    /// with the largest radius in `radii` (tried in order) that fits; false if none fits
-    /// (the caller then queries the whole tree).
+    /// with the first radius in `radii` (tried in order) whose triangles fit the scan
+    /// arrays, else the first whose subtrees fit; false if none fits (the caller then
+    /// queries the whole tree).
     pub fn ensure(&mut self, part: &Part, p: &Point, reach: f64, radii: &[f64]) -> bool {
         if self.covers(part, p, reach) {
             return true;
         }
-        radii
-            .iter()
-            .filter(|&&r| r >= reach)
-            .any(|&r| self.fill(part, p, r))
+        let usable = || radii.iter().copied().filter(|&r| r >= reach);
+        if usable().any(|r| self.fill(part, p, r) && self.has_tris) {
+            return true;
+        }
+        usable().any(|r| self.fill(part, p, r))
     }
 
     /// [`Part::cast_sphere`], searching only this neighbourhood when it covers the cast
@@ -136,11 +208,74 @@ impl Neighbourhood {
         radius: f64,
     ) -> Option<SphereHit> {
         let reach = motion.norm() + radius + 2.0 * CONTACT_SLACK;
-        if self.covers(part, start, reach) {
-            part.cast_sphere_from(start, motion, radius, &self.seeds[..self.len])
-        } else {
+        if !self.covers(part, start, reach) {
             part.cast_sphere(start, motion, radius)
+        } else if self.has_tris {
+            self.scan_cast_sphere(start, motion, radius)
+        } else {
+            part.cast_sphere_from(start, motion, radius, &self.seeds[..self.len])
         }
+    }
+
+    /// The cast over the cached triangles (covering the cast): the rules and the tie
+    /// break of [`Part::cast_sphere`].
+    fn scan_cast_sphere(&self, start: &Point, motion: &Vector, radius: f64) -> Option<SphereHit> {
+        let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
+        if !super::non_negative(radius)
+            || !finite(&start.coords)
+            || !finite(motion)
+            || motion.norm_squared() == 0.0
+        {
+            return None;
+        }
+        let touch = radius + CONTACT_SLACK;
+        let sweep_box = |t_max: f64| {
+            // As in `sphere_cast::swept_box_overlaps`.
+            let end = start + motion * t_max;
+            let mut b = [[0.0; 3]; 2];
+            for i in 0..3 {
+                b[0][i] = start[i].min(end[i]) - touch;
+                b[1][i] = start[i].max(end[i]) + touch;
+            }
+            b
+        };
+        let mut best: Option<SphereHit> = None;
+        let mut best_t = 1.0;
+        let mut sb = sweep_box(best_t);
+        for k in 0..self.n_tris {
+            let tb = &self.tri_boxes[k];
+            if tb[1][0] < sb[0][0]
+                || tb[0][0] > sb[1][0]
+                || tb[1][1] < sb[0][1]
+                || tb[0][1] > sb[1][1]
+                || tb[1][2] < sb[0][2]
+                || tb[0][2] > sb[1][2]
+            {
+                continue;
+            }
+            let Some(h) = cast_sphere_prepared(start, motion, radius, &self.tri_prep[k], best_t)
+            else {
+                continue;
+            };
+            let tri = self.tri_ids[k];
+            let better = match &best {
+                None => true,
+                Some(b) => h.t < b.t || (h.t == b.t && tri < b.triangle),
+            };
+            if better {
+                if h.t != best_t {
+                    best_t = h.t;
+                    sb = sweep_box(best_t);
+                }
+                best = Some(SphereHit {
+                    t: h.t,
+                    triangle: tri,
+                    point: h.point,
+                    normal: h.normal,
+                });
+            }
+        }
+        best
     }
 
     /// [`Part::closest_point`] within a finite `max_distance`, searching only this
@@ -152,10 +287,52 @@ impl Neighbourhood {
         max_distance: f64,
         hint: Option<u32>,
     ) -> Option<ClosestPoint> {
-        if self.covers(part, p, max_distance) {
-            part.closest_point_from(p, max_distance, hint, &self.seeds[..self.len])
-        } else {
+        if !self.covers(part, p, max_distance) {
             part.closest_point_hinted(p, max_distance, hint)
+        } else if self.has_tris {
+            self.scan_closest_point(p, max_distance)
+        } else {
+            part.closest_point_from(p, max_distance, hint, &self.seeds[..self.len])
         }
+    }
+
+    /// The closest point over the cached triangles (covering the ball): the rules and the
+    /// tie break of [`Part::closest_point`]. A triangle is skipped on its box only when
+    /// the box is farther than the best so far with room for rounding, so the winner is
+    /// the brute-force one.
+    fn scan_closest_point(&self, p: &Point, max_distance: f64) -> Option<ClosestPoint> {
+        if !super::non_negative(max_distance) || !p.coords.iter().all(|c| c.is_finite()) {
+            return None;
+        }
+        let mut best_d2 = max_distance * max_distance;
+        let mut best: Option<ClosestPoint> = None;
+        for k in 0..self.n_tris {
+            let tb = &self.tri_boxes[k];
+            let mut box_d2 = 0.0;
+            for i in 0..3 {
+                let e = (tb[0][i] - p[i]).max(p[i] - tb[1][i]).max(0.0);
+                box_d2 += e * e;
+            }
+            if box_d2 > best_d2 * (1.0 + 1e-9) {
+                continue;
+            }
+            let (q, feature) = closest_point_on_triangle(p, &self.tri_prep[k].corners);
+            let d2 = (p - q).norm_squared();
+            let tri = self.tri_ids[k];
+            let better = match &best {
+                None => d2 <= best_d2,
+                Some(b) => d2 < best_d2 || (d2 == best_d2 && tri < b.triangle),
+            };
+            if better {
+                best_d2 = d2;
+                best = Some(ClosestPoint {
+                    triangle: tri,
+                    point: q,
+                    distance: d2.sqrt(),
+                    feature,
+                });
+            }
+        }
+        best
     }
 }

@@ -54,24 +54,97 @@ pub fn cast_sphere_triangle(
     tri: &[Point; 3],
     t_max: f64,
 ) -> Option<TriangleHit> {
-    let touch = radius + CONTACT_SLACK;
-    // Cheap rejects: the swept box, then the triangle's plane, never come within reach.
-    let end = start + motion * t_max;
+    if !swept_box_overlaps(start, motion, radius, &triangle_box(tri), t_max) {
+        return None;
+    }
+    cast_sphere_prepared(start, motion, radius, &PreparedTriangle::new(tri), t_max)
+}
+
+/// A triangle's axis-aligned box, `[lo, hi]` per axis (exact minima and maxima).
+#[inline]
+pub(crate) fn triangle_box(tri: &[Point; 3]) -> [[f64; 3]; 2] {
+    let mut b = [[0.0; 3]; 2];
     for i in 0..3 {
+        b[0][i] = tri[0][i].min(tri[1][i]).min(tri[2][i]);
+        b[1][i] = tri[0][i].max(tri[1][i]).max(tri[2][i]);
+    }
+    b
+}
+
+/// The first cheap reject of [`cast_sphere_triangle`]: whether the box of the sweep up to
+/// `t_max`, grown by the touch distance, overlaps the triangle's box.
+#[inline]
+pub(crate) fn swept_box_overlaps(
+    start: &Point,
+    motion: &Vector,
+    radius: f64,
+    tri_box: &[[f64; 3]; 2],
+    t_max: f64,
+) -> bool {
+    let touch = radius + CONTACT_SLACK;
+    let end = start + motion * t_max;
+    (0..3).all(|i| {
         let lo = start[i].min(end[i]) - touch;
         let hi = start[i].max(end[i]) + touch;
-        if tri[0][i].max(tri[1][i]).max(tri[2][i]) < lo
-            || tri[0][i].min(tri[1][i]).min(tri[2][i]) > hi
-        {
-            return None;
+        !(tri_box[1][i] < lo || tri_box[0][i] > hi)
+    })
+}
+
+/// What [`cast_sphere_triangle`] derives from a triangle alone, computed once so that a
+/// cache (the servo's [`super::local::Neighbourhood`]) can reuse it across sweeps. The
+/// cast from it performs exactly the same arithmetic, so the answer is bit-identical.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PreparedTriangle {
+    pub corners: [Point; 3],
+    centroid: Point,
+    bound: f64,
+    n_raw: Vector,
+    /// Unit normal; `None` for a degenerate triangle (never hit).
+    n: Option<Vector>,
+}
+
+impl PreparedTriangle {
+    pub(crate) const EMPTY: PreparedTriangle = PreparedTriangle {
+        corners: [Point::new(0.0, 0.0, 0.0); 3],
+        centroid: Point::new(0.0, 0.0, 0.0),
+        bound: 0.0,
+        n_raw: Vector::new(0.0, 0.0, 0.0),
+        n: None,
+    };
+
+    /// Centroid, bounding radius about it, raw and unit normals of `tri`.
+    #[inline]
+    pub(crate) fn new(tri: &[Point; 3]) -> PreparedTriangle {
+        let centroid = Point::from((tri[0].coords + tri[1].coords + tri[2].coords) / 3.0);
+        let bound2 = tri
+            .iter()
+            .map(|v| (v - centroid).norm_squared())
+            .fold(0.0, f64::max);
+        let n_raw = (tri[1] - tri[0]).cross(&(tri[2] - tri[0]));
+        PreparedTriangle {
+            corners: *tri,
+            centroid,
+            bound: bound2.sqrt(),
+            n_raw,
+            n: n_raw.try_normalize(0.0),
         }
     }
+}
+
+/// [`cast_sphere_triangle`] past its box reject, from a [`PreparedTriangle`].
+#[inline]
+pub(crate) fn cast_sphere_prepared(
+    start: &Point,
+    motion: &Vector,
+    radius: f64,
+    prep: &PreparedTriangle,
+    t_max: f64,
+) -> Option<TriangleHit> {
+    let tri = &prep.corners;
+    let touch = radius + CONTACT_SLACK;
+    let end = start + motion * t_max;
     // Bounding sphere of the triangle (about its centroid) against the swept capsule.
-    let centroid = Point::from((tri[0].coords + tri[1].coords + tri[2].coords) / 3.0);
-    let bound2 = tri
-        .iter()
-        .map(|v| (v - centroid).norm_squared())
-        .fold(0.0, f64::max);
+    let centroid = prep.centroid;
     let seg = end - start;
     let rel = centroid - start;
     let seg2 = seg.norm_squared();
@@ -80,12 +153,12 @@ pub fn cast_sphere_triangle(
     } else {
         0.0
     };
-    let reach = touch + bound2.sqrt();
+    let reach = touch + prep.bound;
     if (rel - seg * along).norm_squared() > reach * reach * (1.0 + 1e-12) {
         return None;
     }
-    let n_raw = (tri[1] - tri[0]).cross(&(tri[2] - tri[0]));
-    let n = n_raw.try_normalize(0.0)?;
+    let n_raw = prep.n_raw;
+    let n = prep.n?;
     let h0 = n.dot(&(start - tri[0]));
     let h1 = n.dot(&(end - tri[0]));
     if (h0 > touch && h1 > touch) || (h0 < -touch && h1 < -touch) {
@@ -96,7 +169,7 @@ pub fn cast_sphere_triangle(
     // Out of reach of the whole motion (see below) means no contact.
     let reach_all = (radius + motion.norm() * t_max) * (1.0 + 1e-12) + CONTACT_SLACK;
     let lateral2 = (rel.norm_squared() - h0 * h0).max(0.0);
-    let lateral = (lateral2.sqrt() - bound2.sqrt()).max(0.0);
+    let lateral = (lateral2.sqrt() - prep.bound).max(0.0);
     if h0 * h0 + lateral * lateral > reach_all * reach_all * (1.0 + 1e-9) {
         return None;
     }

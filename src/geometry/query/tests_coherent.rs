@@ -137,7 +137,11 @@ fn swept_capsule_pruning_matches_brute_force() {
 fn neighbourhood_queries_match_brute_force_along_a_walk() {
     use super::local::Neighbourhood;
     let mut local_casts = 0;
-    for (name, mesh) in meshes() {
+    let mut scanned = 0;
+    // A fine mesh too, on which the larger radii hold too many triangles for the scan.
+    let mut all = meshes();
+    all.push(("fine_sphere", bumpy_sphere(&mut Rng::new(3), 60, 80)));
+    for (name, mesh) in all {
         let part = Part::new(mesh);
         let mut rng = Rng::new(5);
         let mut near = Neighbourhood::new();
@@ -150,7 +154,9 @@ fn neighbourhood_queries_match_brute_force_along_a_walk() {
             let r = 0.5;
             let d = rng.direction() * rng.range(0.0, 0.4);
             near.ensure(&part, &p, d.norm() + r + 1e-6, &[r + 2.0, r + 1.0, r + 0.5]);
-            local_casts += usize::from(near.covers(&part, &p, d.norm() + r + 1e-6));
+            let covered = near.covers(&part, &p, d.norm() + r + 1e-6);
+            local_casts += usize::from(covered);
+            scanned += usize::from(covered && near.has_triangles());
             let got = near.cast_sphere(&part, &p, &d, r);
             let want = brute_cast(&part, &p, &d, r);
             match (got, want) {
@@ -173,4 +179,9 @@ fn neighbourhood_queries_match_brute_force_along_a_walk() {
         assert!(!near.covers(&other, &p, 0.0) || near.is_empty());
     }
     assert!(local_casts > 1000, "{local_casts}");
+    // Both local modes ran: the triangle scan and the subtree search.
+    assert!(
+        scanned > 500 && scanned < local_casts,
+        "{scanned} of {local_casts}"
+    );
 }
