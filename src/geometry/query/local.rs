@@ -130,10 +130,12 @@ impl Neighbourhood {
     }
 
     /// Copies the triangles of every leaf within `sqrt(r2)` of the centre (under the
-    /// seeds) into the scan arrays; false if they do not fit.
+    /// seeds) into the scan arrays; false if they do not fit. The leaves are counted
+    /// first, so an overflowing radius costs a descent, not the triangles' preparation.
     fn collect_triangles(&mut self, part: &Part, r2: f64) -> bool {
         let nodes = part.bvh().nodes();
-        let mut n = 0usize;
+        let mut leaves = [0u32; TRIANGLE_CAPACITY];
+        let (mut n_leaves, mut n) = (0usize, 0usize);
         let mut stack = [0u32; SEEDED_STACK];
         let mut sp = 0;
         for &s in &self.seeds[..self.len] {
@@ -142,18 +144,16 @@ impl Neighbourhood {
         }
         while sp > 0 {
             sp -= 1;
-            let node = &nodes[stack[sp] as usize];
+            let ni = stack[sp];
+            let node = &nodes[ni as usize];
             if node.is_leaf() {
-                for (tri, corners) in part.leaf(node) {
-                    if n == TRIANGLE_CAPACITY {
-                        self.n_tris = 0;
-                        return false;
-                    }
-                    self.tri_ids[n] = tri;
-                    self.tri_boxes[n] = triangle_box(corners);
-                    self.tri_prep[n] = PreparedTriangle::new(corners);
-                    n += 1;
+                n += node.count as usize;
+                if n > TRIANGLE_CAPACITY {
+                    self.n_tris = 0;
+                    return false;
                 }
+                leaves[n_leaves] = ni;
+                n_leaves += 1;
                 continue;
             }
             for child in [node.first + 1, node.first] {
@@ -163,7 +163,16 @@ impl Neighbourhood {
                 }
             }
         }
-        self.n_tris = n;
+        let mut k = 0;
+        for &ni in &leaves[..n_leaves] {
+            for (tri, corners) in part.leaf(&nodes[ni as usize]) {
+                self.tri_ids[k] = tri;
+                self.tri_boxes[k] = triangle_box(corners);
+                self.tri_prep[k] = PreparedTriangle::new(corners);
+                k += 1;
+            }
+        }
+        self.n_tris = k;
         true
     }
 

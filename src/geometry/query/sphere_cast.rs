@@ -195,6 +195,12 @@ pub(crate) fn cast_sphere_prepared(
     if w2 > reach_all * reach_all {
         return None;
     }
+    // Moving away (or tangentially): the distance to the (convex) triangle is convex in
+    // `t` with slope `motion · w / |w|` at the start, so it never falls below
+    // `|w| > touch`, and no face, edge or corner can be touched.
+    if motion.dot(&w) >= 0.0 {
+        return None;
+    }
     let approach = -TANGENT_TOLERANCE * motion.norm();
     // Face: the plane offset by r towards the start side, contact inside the triangle.
     // Every point of the triangle lies on its plane, which the sphere touches no later
