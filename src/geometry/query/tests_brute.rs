@@ -190,3 +190,53 @@ fn queries_are_deterministic_and_reject_bad_input() {
         .is_none());
     assert_eq!(empty.triangle_count(), 0);
 }
+
+/// The sweep's "moving away" reject (a triangle outside the touch distance whose closest
+/// point the motion does not approach is skipped) against sampled distances: where it
+/// skips, the sampled distance never drops below the start distance; where the sampled
+/// path sinks clearly into the triangle, the cast must report a hit (must not skip).
+#[test]
+fn moving_away_reject_is_sound_and_never_skips_a_real_hit() {
+    use super::sphere_cast::cast_sphere_triangle;
+    use super::triangle::closest_point_on_triangle;
+    let mut rng = Rng::new(77);
+    let (mut skipped, mut must_hit) = (0, 0);
+    for _ in 0..8000 {
+        let tri = [rng.point(2.0), rng.point(2.0), rng.point(2.0)];
+        if (tri[1] - tri[0]).cross(&(tri[2] - tri[0])).norm() < 1e-3 {
+            continue;
+        }
+        let r = rng.range(0.2, 1.0);
+        let start = rng.point(3.0);
+        let motion = rng.direction() * rng.range(0.0, 2.0);
+        let dist = |t: f64| {
+            let c = start + motion * t;
+            (c - closest_point_on_triangle(&c, &tri).0).norm()
+        };
+        let (q0, _) = closest_point_on_triangle(&start, &tri);
+        let w = start - q0;
+        let min_sampled = (0..=400)
+            .map(|k| dist(k as f64 / 400.0))
+            .fold(f64::INFINITY, f64::min);
+        let hit = cast_sphere_triangle(&start, &motion, r, &tri, 1.0);
+        if w.norm() > r + 1e-6 && motion.dot(&w) >= 0.0 {
+            skipped += 1;
+            assert!(hit.is_none());
+            assert!(
+                min_sampled >= w.norm() - 1e-12,
+                "{min_sampled} < {}",
+                w.norm()
+            );
+        }
+        if w.norm() > r + 1e-6 && min_sampled < r - 1e-6 {
+            must_hit += 1;
+            let h = hit.expect("a sweep that sinks into the triangle must hit it");
+            assert!(
+                (dist(h.t) - r).abs() < 1e-7,
+                "contact at distance {}",
+                dist(h.t)
+            );
+        }
+    }
+    assert!(skipped > 1000 && must_hit > 120, "{skipped} {must_hit}");
+}
