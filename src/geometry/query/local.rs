@@ -45,6 +45,9 @@ pub struct Neighbourhood {
     /// Number of cached triangles; meaningful only when `has_tris`.
     n_tris: usize,
     has_tris: bool,
+    /// Index into the radii of the last refill that kept triangles: the next refill
+    /// starts there, not at a larger radius already known to overflow.
+    start_radius: usize,
     tri_ids: [u32; TRIANGLE_CAPACITY],
     tri_boxes: [[[f64; 3]; 2]; TRIANGLE_CAPACITY],
     tri_prep: [PreparedTriangle; TRIANGLE_CAPACITY],
@@ -60,6 +63,7 @@ impl Default for Neighbourhood {
             len: 0,
             n_tris: 0,
             has_tris: false,
+            start_radius: 0,
             tri_ids: [0; TRIANGLE_CAPACITY],
             tri_boxes: [[[0.0; 3]; 2]; TRIANGLE_CAPACITY],
             tri_prep: [PreparedTriangle::EMPTY; TRIANGLE_CAPACITY],
@@ -193,18 +197,31 @@ impl Neighbourhood {
     }
 
     /// Makes sure this neighbourhood covers `reach` around `p`, refilling it around `p`
-    /// with the first radius in `radii` (tried in order) whose triangles fit the scan
-    /// arrays, else the first whose subtrees fit; false if none fits (the caller then
+    /// with the first radius in `radii` (tried in order, from the one the last refill on
+    /// this part kept) whose triangles fit the scan arrays, else the first whose subtrees
+    /// fit; false if none fits (the caller then
     /// queries the whole tree).
     pub fn ensure(&mut self, part: &Part, p: &Point, reach: f64, radii: &[f64]) -> bool {
         if self.covers(part, p, reach) {
             return true;
         }
-        let usable = || radii.iter().copied().filter(|&r| r >= reach);
-        if usable().any(|r| self.fill(part, p, r) && self.has_tris) {
-            return true;
+        let from = if self.part_id == part.id() {
+            self.start_radius.min(radii.len())
+        } else {
+            0
+        };
+        for (k, &r) in radii.iter().enumerate().skip(from) {
+            if r >= reach && self.fill(part, p, r) && self.has_tris {
+                self.start_radius = k;
+                return true;
+            }
         }
-        usable().any(|r| self.fill(part, p, r))
+        self.start_radius = 0;
+        radii
+            .iter()
+            .copied()
+            .filter(|&r| r >= reach)
+            .any(|r| self.fill(part, p, r))
     }
 
     /// [`Part::cast_sphere`], searching only this neighbourhood when it covers the cast
