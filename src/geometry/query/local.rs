@@ -46,7 +46,8 @@ pub struct Neighbourhood {
     n_tris: usize,
     has_tris: bool,
     /// Index into the radii of the last refill that kept triangles: the next refill
-    /// starts there, not at a larger radius already known to overflow.
+    /// starts there, not at a larger radius already known to overflow (past the end: no
+    /// radius kept them, so refills on this part use the subtrees alone).
     start_radius: usize,
     tri_ids: [u32; TRIANGLE_CAPACITY],
     tri_boxes: [[[f64; 3]; 2]; TRIANGLE_CAPACITY],
@@ -198,8 +199,8 @@ impl Neighbourhood {
 
     /// Makes sure this neighbourhood covers `reach` around `p`, refilling it around `p`
     /// with the first radius in `radii` (tried in order, from the one the last refill on
-    /// this part kept) whose triangles fit the scan arrays, else the first whose subtrees
-    /// fit; false if none fits (the caller then
+    /// this part kept; none once no radius has kept them on this part) whose triangles
+    /// fit the scan arrays, else the first whose subtrees fit; false if none fits (the caller then
     /// queries the whole tree).
     pub fn ensure(&mut self, part: &Part, p: &Point, reach: f64, radii: &[f64]) -> bool {
         if self.covers(part, p, reach) {
@@ -216,7 +217,8 @@ impl Neighbourhood {
                 return true;
             }
         }
-        self.start_radius = 0;
+        // None fits the scan on this part here: later refills go straight to the subtrees.
+        self.start_radius = radii.len();
         radii
             .iter()
             .copied()
