@@ -31,6 +31,8 @@ use crate::math::{Point, Vector};
 pub const NEIGHBOURHOOD_CAPACITY: usize = 48;
 /// Most triangles a neighbourhood keeps for the linear scan (more: tree search only).
 pub const TRIANGLE_CAPACITY: usize = 128;
+/// Refills that skip the triangle scan after one where no radius could keep it.
+const SKIP_SCAN_REFILLS: u8 = 8;
 /// Stack size of a traversal started from up to that many seeds.
 pub(crate) const SEEDED_STACK: usize = TRAVERSAL_STACK + NEIGHBOURHOOD_CAPACITY;
 
@@ -46,9 +48,11 @@ pub struct Neighbourhood {
     n_tris: usize,
     has_tris: bool,
     /// Index into the radii of the last refill that kept triangles: the next refill
-    /// starts there, not at a larger radius already known to overflow (past the end: no
-    /// radius kept them, so refills on this part use the subtrees alone).
+    /// starts there, not at a larger radius already known to overflow.
     start_radius: usize,
+    /// Refills left that go straight to the subtrees after one where no radius kept the
+    /// triangles (a part too fine for the scan here need not pay for every try).
+    skip_scan: u8,
     tri_ids: [u32; TRIANGLE_CAPACITY],
     tri_boxes: [[[f64; 3]; 2]; TRIANGLE_CAPACITY],
     tri_prep: [PreparedTriangle; TRIANGLE_CAPACITY],
@@ -65,6 +69,7 @@ impl Default for Neighbourhood {
             n_tris: 0,
             has_tris: false,
             start_radius: 0,
+            skip_scan: 0,
             tri_ids: [0; TRIANGLE_CAPACITY],
             tri_boxes: [[[0.0; 3]; 2]; TRIANGLE_CAPACITY],
             tri_prep: [PreparedTriangle::EMPTY; TRIANGLE_CAPACITY],
@@ -199,26 +204,29 @@ impl Neighbourhood {
 
     /// Makes sure this neighbourhood covers `reach` around `p`, refilling it around `p`
     /// with the first radius in `radii` (tried in order, from the one the last refill on
-    /// this part kept; none once no radius has kept them on this part) whose triangles
-    /// fit the scan arrays, else the first whose subtrees fit; false if none fits (the caller then
+    /// this part kept; none for a few refills after one where none fitted) whose
+    /// triangles fit the scan arrays, else the first whose subtrees fit; false if none fits (the caller then
     /// queries the whole tree).
     pub fn ensure(&mut self, part: &Part, p: &Point, reach: f64, radii: &[f64]) -> bool {
         if self.covers(part, p, reach) {
             return true;
         }
-        let from = if self.part_id == part.id() {
-            self.start_radius.min(radii.len())
+        let same_part = self.part_id == part.id();
+        if same_part && self.skip_scan > 0 {
+            self.skip_scan -= 1;
         } else {
-            0
-        };
-        for (k, &r) in radii.iter().enumerate().skip(from) {
-            if r >= reach && self.fill(part, p, r) && self.has_tris {
-                self.start_radius = k;
-                return true;
+            let from = if same_part { self.start_radius } else { 0 };
+            for (k, &r) in radii.iter().enumerate().skip(from) {
+                if r >= reach && self.fill(part, p, r) && self.has_tris {
+                    self.start_radius = k;
+                    return true;
+                }
             }
+            // None fits the scan here: the next few refills go straight to the subtrees,
+            // and the one after tries every radius again.
+            self.start_radius = 0;
+            self.skip_scan = SKIP_SCAN_REFILLS;
         }
-        // None fits the scan on this part here: later refills go straight to the subtrees.
-        self.start_radius = radii.len();
         radii
             .iter()
             .copied()
