@@ -7,9 +7,11 @@
 //! from the window itself (`--report-ui`). Skips with a note without Xvfb, xdotool or
 //! ImageMagick's `import`, unless HVCMM_REQUIRE_GPU is set.
 
+mod xvfb_support;
+
 use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::mpsc::Receiver;
 use std::time::{Duration, Instant};
 
@@ -19,22 +21,7 @@ use hvcmm::geometry::Units;
 use hvcmm::plan::capture::{capture_click, ClickOutcome};
 use hvcmm::render::shot::{framed_camera, machine_aabb};
 use hvcmm::render::ViewPreset;
-
-fn have(tool: &str) -> bool {
-    Command::new("sh")
-        .args(["-c", &format!("command -v {tool}")])
-        .stdout(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
-}
-
-struct Reap(Child);
-impl Drop for Reap {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+use xvfb_support::{have, Reap};
 
 /// The application's stdout, with the widget positions it reported.
 struct Ui {
@@ -132,35 +119,9 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    // A display with no socket or lock left by an earlier server.
-    let n = (0..200)
-        .map(|k| 250 + (std::process::id() + k) % 200)
-        .find(|n| {
-            !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-                && !Path::new(&format!("/tmp/.X{n}-lock")).exists()
-        })
-        .expect("a free X display number");
-    let display = format!(":{n}");
-    let runtime = dir.path().join("xdg");
-    std::fs::create_dir(&runtime).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
-    let _xvfb = Reap(
-        Command::new("Xvfb")
-            .args([&display, "-screen", "0", "1500x1100x24", "-nolisten", "tcp"])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("Xvfb starts"),
-    );
-    let socket = format!("/tmp/.X11-unix/X{}", &display[1..]);
-    let t0 = Instant::now();
-    while !Path::new(&socket).exists() && t0.elapsed() < Duration::from_secs(10) {
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let _xvfb = xvfb_support::start_xvfb(dir.path(), 250, "1500x1100x24");
+    let display = _xvfb.name.clone();
+    let runtime = _xvfb.runtime.clone();
     let (w, h) = (1400u32, 1000u32);
     let mut app = Reap(
         Command::new(env!("CARGO_BIN_EXE_hvcmm"))

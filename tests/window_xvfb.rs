@@ -3,32 +3,18 @@
 //! `import` and the part must show where the camera projects it. Skips with a note when
 //! Xvfb or `import` is missing, unless HVCMM_REQUIRE_GPU is set.
 
+mod xvfb_support;
+
 use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Stdio};
+use std::time::Duration;
 
 use hvcmm::app::session::{sample_part_path, Session};
 use hvcmm::geometry::Units;
 use hvcmm::render::shot::framed_camera;
 use hvcmm::render::ViewPreset;
-
-fn have(tool: &str) -> bool {
-    Command::new("sh")
-        .args(["-c", &format!("command -v {tool}")])
-        .stdout(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
-}
-
-/// Kills and reaps a child we started, on drop.
-struct Reap(Child);
-impl Drop for Reap {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
+use xvfb_support::{have, Reap};
 
 fn read_png(path: &Path) -> (u32, u32, Vec<u8>, usize) {
     let decoder = png::Decoder::new(BufReader::new(std::fs::File::open(path).unwrap()));
@@ -51,42 +37,9 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    // A display with no socket or lock left by an earlier server.
-    let n = (0..200)
-        .map(|k| 50 + (std::process::id() + k) % 200)
-        .find(|n| {
-            !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-                && !Path::new(&format!("/tmp/.X{n}-lock")).exists()
-        })
-        .expect("a free X display number");
-    let display = format!(":{n}");
-    let runtime = dir.path().join("xdg");
-    std::fs::create_dir(&runtime).unwrap();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&runtime, std::fs::Permissions::from_mode(0o700)).unwrap();
-    }
-    let xvfb = Reap(
-        Command::new("Xvfb")
-            .args([
-                display.as_str(),
-                "-screen",
-                "0",
-                "1600x1000x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("Xvfb starts"),
-    );
-    let socket = format!("/tmp/.X11-unix/X{}", &display[1..]);
-    let t0 = Instant::now();
-    while !Path::new(&socket).exists() && t0.elapsed() < Duration::from_secs(10) {
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let xvfb = xvfb_support::start_xvfb(dir.path(), 50, "1600x1000x24");
+    let display = xvfb.name.clone();
+    let runtime = xvfb.runtime.clone();
     let mut app = Reap(
         Command::new(env!("CARGO_BIN_EXE_hvcmm"))
             .args(["--exit-after-frames", "100000"])
