@@ -7,6 +7,13 @@ use std::process::Command;
 
 use live_support::build_stub;
 
+/// Each `device-check` runs a real-time servo thread that spins for its deadlines: one
+/// test at a time, so they do not starve each other on a 2-core machine.
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn hvcmm(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_hvcmm"))
         .args(args)
@@ -58,6 +65,7 @@ fn check_shape(stdout: &str) -> serde_json::Value {
 
 #[test]
 fn device_check_scripted_prints_the_json_shape() {
+    let _one_at_a_time = serial();
     let (ok, out, err) = hvcmm(&["device-check", "--device", "scripted", "--seconds", "1.5"]);
     assert!(ok, "{err}");
     let v = check_shape(&out);
@@ -79,6 +87,7 @@ fn device_check_scripted_prints_the_json_shape() {
 
 #[test]
 fn device_check_dhd_through_lib_and_the_devices_list() {
+    let _one_at_a_time = serial();
     let stub = build_stub("dhd_stub.c", "libdhd.so");
     let lib = stub.path.to_str().unwrap();
     let (ok, out, err) = hvcmm(&[

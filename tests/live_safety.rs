@@ -12,6 +12,14 @@ use hvcmm::live::{LiveConfig, LiveEventKind, LiveServo, SafetyConfig, StopReason
 use hvcmm::math::{Point, Vector};
 use live_support::rust_device::PressDevice;
 
+/// The servo threads of these tests run at real-time priority and spin for their deadlines:
+/// run one test at a time, or on a 2-core machine they starve each other and trip the
+/// watchdog for the wrong reason.
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn config(heartbeat: Option<f64>) -> LiveConfig {
     LiveConfig {
         safety: SafetyConfig {
@@ -54,6 +62,7 @@ fn wait_for(mut cond: impl FnMut() -> bool, what: &str) {
 
 #[test]
 fn a_panic_in_the_loop_ends_at_zero_force_with_the_device_stopped() {
+    let _one_at_a_time = serial();
     let (mut dev, log, scene) = press();
     dev.panic_at = Some(400);
     let servo = LiveServo::spawn(Box::new(dev), scene, config(None)).unwrap();
@@ -78,6 +87,7 @@ fn a_panic_in_the_loop_ends_at_zero_force_with_the_device_stopped() {
 
 #[test]
 fn a_lost_heartbeat_cuts_the_force_and_says_why() {
+    let _one_at_a_time = serial();
     let (dev, log, scene) = press();
     let mut servo = LiveServo::spawn(Box::new(dev), scene, config(Some(0.1))).unwrap();
     let t0 = Instant::now();
@@ -116,6 +126,7 @@ fn a_lost_heartbeat_cuts_the_force_and_says_why() {
 
 #[test]
 fn dropping_the_handle_stops_the_servo_at_zero_force() {
+    let _one_at_a_time = serial();
     let (dev, log, scene) = press();
     let servo = LiveServo::spawn(Box::new(dev), scene, config(None)).unwrap();
     wait_for(|| log.lock().unwrap().forces.len() > 300, "300 ticks");
@@ -128,6 +139,7 @@ fn dropping_the_handle_stops_the_servo_at_zero_force() {
 
 #[test]
 fn a_click_in_contact_reaches_the_queue_with_its_contact() {
+    let _one_at_a_time = serial();
     let (mut dev, _log, scene) = press();
     dev.button = 200..250;
     let mut servo = LiveServo::spawn(Box::new(dev), scene, config(None)).unwrap();
@@ -164,6 +176,7 @@ fn a_click_in_contact_reaches_the_queue_with_its_contact() {
 
 #[test]
 fn scene_swaps_reach_the_servo_and_old_scenes_are_freed_here() {
+    let _one_at_a_time = serial();
     let s = sample_session().unwrap();
     // hold in free space 20 mm above the part: no force until a magnet appears nearby
     let hold = s.scene.part_pose * Point::new(20.0, 30.0, 55.0);

@@ -19,6 +19,14 @@ use hvcmm::live::{
 use hvcmm::math::{Point, Vector};
 use live_support::{build_stub, norm, Stub};
 
+/// The servo threads of these tests run at real-time priority and spin for their deadlines:
+/// run one test at a time, or on a 2-core machine they starve each other and trip the
+/// watchdog for the wrong reason.
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 const RAMP_S: f64 = 0.5;
 
 fn config(seconds: f64, overrun_limit_s: f64) -> LiveConfig {
@@ -129,6 +137,7 @@ fn check_ramp_cap_and_end(stub: &Stub, report: &ServoReport, max: f64) {
 
 #[test]
 fn dhd_servo_ramps_caps_and_ends_at_zero() {
+    let _one_at_a_time = serial();
     let stub = build_stub("dhd_stub.c", "libdhd.so");
     stub.set_max_force(1.0);
     let (dev, scene) = pressing_device(Vendor::Dhd, &stub);
@@ -140,6 +149,7 @@ fn dhd_servo_ramps_caps_and_ends_at_zero() {
 
 #[test]
 fn openhaptics_servo_ramps_caps_and_ends_at_zero() {
+    let _one_at_a_time = serial();
     let stub = build_stub("hd_stub.c", "libHD.so");
     stub.set_max_force(1.0);
     let (dev, scene) = pressing_device(Vendor::Hd, &stub);
@@ -165,6 +175,7 @@ fn cut_reasons(events: &[LiveEvent]) -> Vec<TripReason> {
 
 #[test]
 fn dhd_stall_cuts_the_force_and_it_stays_cut_while_pressing() {
+    let _one_at_a_time = serial();
     let stub = build_stub("dhd_stub.c", "libdhd.so");
     stub.set_max_force(1.0);
     stub.set_stall(700, 100);
@@ -196,6 +207,7 @@ fn dhd_stall_cuts_the_force_and_it_stays_cut_while_pressing() {
 
 #[test]
 fn openhaptics_stall_cuts_the_force() {
+    let _one_at_a_time = serial();
     let stub = build_stub("hd_stub.c", "libHD.so");
     stub.set_max_force(1.0);
     stub.set_stall(700, 100);
@@ -223,6 +235,7 @@ fn openhaptics_stall_cuts_the_force() {
 
 #[test]
 fn watchdog_cuts_the_force_on_an_overrun() {
+    let _one_at_a_time = serial();
     let stub = build_stub("dhd_stub.c", "libdhd.so");
     stub.set_max_force(1.0);
     // tick 600's dhdGetPosition blocks 40 ms; the limit is 20 ms here (2 ms by default,
