@@ -173,6 +173,25 @@ fn cut_reasons(events: &[LiveEvent]) -> Vec<TripReason> {
         .collect()
 }
 
+/// The stall tests' common check: full force while pressing in ticks 600..700 (before the
+/// stall at 700), then zero force in every one of the (> 200) records from `zero_from` on.
+fn assert_full_force_then_zero(rec: &[(i32, f64, [f64; 3])], zero_from: i32) {
+    let before = rec
+        .iter()
+        .filter(|r| (600..700).contains(&r.0))
+        .map(|r| norm(&r.2));
+    assert!(
+        before.fold(0.0, f64::max) > 0.95,
+        "pressing at full force before the stall"
+    );
+    let after: Vec<_> = rec.iter().filter(|r| r.0 >= zero_from).collect();
+    assert!(after.len() > 200);
+    assert!(
+        after.iter().all(|r| norm(&r.2) == 0.0),
+        "force after the stall"
+    );
+}
+
 #[test]
 fn dhd_stall_cuts_the_force_and_it_stays_cut_while_pressing() {
     let _one_at_a_time = serial();
@@ -186,23 +205,9 @@ fn dhd_stall_cuts_the_force_and_it_stays_cut_while_pressing() {
         cut_reasons(&events),
         vec![TripReason::DeviceFault { code: -1 }]
     );
-    let rec = stub.forces();
-    let before = rec
-        .iter()
-        .filter(|r| (600..700).contains(&r.0))
-        .map(|r| norm(&r.2));
-    assert!(
-        before.fold(0.0, f64::max) > 0.95,
-        "pressing at full force before the stall"
-    );
     // 30 ms stall timeout: by 60 ticks into the stall the force is zero, and stays zero
     // (the HIP still presses 4 mm deep: no re-arm until the force would be small)
-    let after: Vec<_> = rec.iter().filter(|r| r.0 >= 760).collect();
-    assert!(after.len() > 200);
-    assert!(
-        after.iter().all(|r| norm(&r.2) == 0.0),
-        "force after the stall"
-    );
+    assert_full_force_then_zero(&stub.forces(), 760);
 }
 
 #[test]
@@ -215,22 +220,8 @@ fn openhaptics_stall_cuts_the_force() {
     let servo = LiveServo::spawn(dev, scene, config(1.2, 0.05)).unwrap();
     let (events, _) = run_to_end(servo);
     assert_eq!(cut_reasons(&events), vec![TripReason::DeviceStalled]);
-    let rec = stub.forces();
-    let before = rec
-        .iter()
-        .filter(|r| (600..700).contains(&r.0))
-        .map(|r| norm(&r.2));
-    assert!(
-        before.fold(0.0, f64::max) > 0.95,
-        "pressing at full force before the stall"
-    );
     // the scheduler ran no frame during the stall; every frame after it sends zero
-    let after: Vec<_> = rec.iter().filter(|r| r.0 >= 800).collect();
-    assert!(after.len() > 200);
-    assert!(
-        after.iter().all(|r| norm(&r.2) == 0.0),
-        "force after the stall"
-    );
+    assert_full_force_then_zero(&stub.forces(), 800);
 }
 
 #[test]
