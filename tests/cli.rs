@@ -1,11 +1,9 @@
 //! The `hvcmm` binary: exit codes and messages a user sees.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod bin_support;
+use bin_support::{hvcmm, RunOk};
 
-fn hvcmm() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hvcmm"))
-}
+use std::path::PathBuf;
 
 fn sample() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/sample_step_block.stl")
@@ -46,27 +44,15 @@ fn replay_then_export_round_trips_the_program() {
         .arg(&script)
         .arg("--out")
         .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        .ok();
     assert!(String::from_utf8_lossy(&out.stdout).contains("6 measuring points"));
     let exported = dir.path().join("again.dmi");
-    let out = hvcmm()
+    hvcmm()
         .arg("export")
         .arg(dir.path().join("plan.ron"))
         .arg("--dmis")
         .arg(&exported)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        .ok();
     assert_eq!(
         std::fs::read(&exported).unwrap(),
         std::fs::read(dir.path().join("program.dmi")).unwrap()

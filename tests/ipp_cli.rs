@@ -1,13 +1,12 @@
 //! The `import`, `export --ipp`, `ipp-server` and `run` commands of the binary.
 
+mod bin_support;
+use bin_support::{hvcmm, RunOk};
+
 mod common;
 
 use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
-
-fn hvcmm() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hvcmm"))
-}
+use std::process::Stdio;
 
 /// Kills the server child when the test ends, however it ends.
 struct Child(std::process::Child);
@@ -47,18 +46,7 @@ fn import_export_serve_and_run() {
     assert!(text.contains("DATSET/MCS"), "{text}");
 
     let prg = dir.path().join("out.prg");
-    let out = hvcmm()
-        .arg("export")
-        .arg(&plan)
-        .arg("--ipp")
-        .arg(&prg)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    hvcmm().arg("export").arg(&plan).arg("--ipp").arg(&prg).ok();
     let cmds = hvcmm::ipp::parse_prg(&std::fs::read_to_string(&prg).unwrap()).unwrap();
     assert_eq!(cmds.iter().filter(|c| c.name == "PtMeas").count(), 4);
 
@@ -101,14 +89,12 @@ fn run_without_a_server_fails_with_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let script =
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/demo_session.ron");
-    let out = hvcmm()
+    hvcmm()
         .arg("replay")
         .arg(&script)
         .arg("--out")
         .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(out.status.success());
+        .ok();
     let port = std::net::TcpListener::bind("127.0.0.1:0")
         .unwrap()
         .local_addr()

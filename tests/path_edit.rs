@@ -2,22 +2,22 @@
 //! found by CheckPath, the teach refinement, old plan files, `hvcmm check` and
 //! `hvcmm export --force`.
 
+mod bin_support;
 mod path_support;
 
 use std::path::Path;
-use std::process::Command;
 use std::sync::Arc;
 
+use bin_support::{hvcmm, test_plan, RunOk};
 use hvcmm::geometry::part::Part;
 use hvcmm::geometry::shapes::box_mesh;
-use hvcmm::geometry::Units;
 use hvcmm::haptics::collision::Obstacle;
 use hvcmm::haptics::HapticScene;
 use hvcmm::machine::{AssemblyTemplate, Catalog, Component, HeadAngles};
 use hvcmm::math::{Isometry, Point, Vector};
 use hvcmm::path::teach::apply_recording;
 use hvcmm::path::{Action, PathWorkspace};
-use hvcmm::plan::{PartRef, Plan, ProbeRef, SegmentRef, SegmentStatus};
+use hvcmm::plan::{Plan, SegmentRef, SegmentStatus};
 use hvcmm::replay::runner::replay;
 use hvcmm::replay::Script;
 use path_support::{script_text, testdata, touches, Move, World};
@@ -36,23 +36,7 @@ fn scene(mesh: hvcmm::geometry::Mesh) -> HapticScene {
 }
 
 fn empty_plan() -> Plan {
-    Plan::new(
-        "t",
-        PartRef {
-            path: "x.stl".into(),
-            units: Units::Mm,
-            pose: Default::default(),
-        },
-        ProbeRef {
-            probe: "TP20".into(),
-            stylus: "M2-2x20".into(),
-            extension: None,
-            head: HeadAngles::default(),
-            tip_diameter: 2.0,
-            stylus_length: 20.0,
-        },
-        5.0,
-    )
+    test_plan("t", HeadAngles::default())
 }
 
 #[test]
@@ -282,10 +266,6 @@ fn old_plan_files_load_with_straight_unchecked_legs() {
     );
 }
 
-fn hvcmm() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hvcmm"))
-}
-
 #[test]
 fn check_and_export_from_the_command_line() {
     let Some(part) = testdata("nist/ipp_simple.stl") else {
@@ -305,18 +285,12 @@ fn check_and_export_from_the_command_line() {
         script_text(&part, "mm", Point::new(-20.0, 50.0, 120.0), &steps),
     )
     .unwrap();
-    let out = hvcmm()
+    hvcmm()
         .arg("replay")
         .arg(&script)
         .arg("--out")
         .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        .ok();
     let plan = dir.path().join("plan.ron");
     let dmi = dir.path().join("x.dmi");
     // Unchecked: export refuses without --force.
@@ -346,14 +320,12 @@ fn check_and_export_from_the_command_line() {
     assert!(text.contains("approach 1 (OP1 -> MP1): clear"), "{text}");
     assert!(text.contains("approach 2 (OP2 -> MP2): clear"), "{text}");
     // Forced export says so.
-    let out = hvcmm()
+    hvcmm()
         .args(["export", "--force"])
         .arg(&plan)
         .arg("--dmis")
         .arg(&dmi)
-        .output()
-        .unwrap();
-    assert!(out.status.success());
+        .ok();
     let program = std::fs::read_to_string(&dmi).unwrap();
     assert!(
         program.contains("$$ WARNING: exported with --force"),
@@ -368,32 +340,24 @@ fn check_and_export_from_the_command_line() {
         script_text(&part, "mm", Point::new(-20.0, 50.0, 120.0), &steps2),
     )
     .unwrap();
-    let out = hvcmm()
+    hvcmm()
         .arg("replay")
         .arg(&script)
         .arg("--out")
         .arg(dir.path())
-        .output()
-        .unwrap();
-    assert!(out.status.success());
+        .ok();
     let out = hvcmm().arg("check").arg(&plan).output().unwrap();
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stdout)
     );
-    let out = hvcmm()
+    hvcmm()
         .arg("export")
         .arg(&plan)
         .arg("--dmis")
         .arg(&dmi)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        .ok();
     assert!(std::fs::read_to_string(&dmi)
         .unwrap()
         .contains("$$ Path checked"));

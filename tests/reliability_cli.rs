@@ -3,13 +3,12 @@
 //! (and, where there is one, the place in it). Command-line syntax errors are clap's:
 //! exit code 2, the first line `error: ...` (the argument named on it or the next).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+mod bin_support;
+use bin_support::hvcmm;
 
-fn hvcmm() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_hvcmm"))
-}
+use std::path::{Path, PathBuf};
+use std::process::{Output, Stdio};
+use std::time::{Duration, Instant};
 
 fn assets(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

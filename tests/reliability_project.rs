@@ -1,37 +1,23 @@
 //! Project files over time: autosave and crash recovery (`project::autosave`), plans of
 //! other format versions, and plan values RON's types cannot check.
 
+mod bin_support;
+use bin_support::test_plan;
+
 use std::fs;
 use std::path::Path;
 use std::time::{Duration, Instant, SystemTime};
 
-use hvcmm::geometry::Units;
 use hvcmm::machine::HeadAngles;
 use hvcmm::math::{Point, Vector};
-use hvcmm::plan::{PartRef, Plan, ProbeRef, PLAN_FORMAT_VERSION};
+use hvcmm::plan::{Plan, PLAN_FORMAT_VERSION};
 use hvcmm::project::autosave::{
     discard_recovery, find_recovery, recovery_path, Autosave, DEFAULT_INTERVAL,
 };
 use hvcmm::project::{load_plan, parse_plan, plan_to_string, save_plan, ProjectError};
 
 fn plan(points: usize) -> Plan {
-    let mut p = Plan::new(
-        "autosave test",
-        PartRef {
-            path: "part.stl".into(),
-            units: Units::Mm,
-            pose: Default::default(),
-        },
-        ProbeRef {
-            probe: "TP20".into(),
-            stylus: "M2-2x20".into(),
-            extension: None,
-            head: HeadAngles::new(30.0, -90.0).unwrap(),
-            tip_diameter: 2.0,
-            stylus_length: 20.0,
-        },
-        5.0,
-    );
+    let mut p = test_plan("autosave test", HeadAngles::new(30.0, -90.0).unwrap());
     for i in 0..points {
         p.add_measuring_point(Point::new(i as f64, 2.0, 3.0), Vector::new(0.0, 0.0, 1.0))
             .unwrap();

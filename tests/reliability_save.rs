@@ -5,14 +5,16 @@
 //!
 //! Trials: `HVCMM_KILL_TRIALS` (default 30).
 
+mod bin_support;
+use bin_support::test_plan;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use hvcmm::geometry::Units;
 use hvcmm::machine::HeadAngles;
 use hvcmm::math::{Point, Vector};
-use hvcmm::plan::{PartRef, Plan, ProbeRef};
+use hvcmm::plan::Plan;
 use hvcmm::project::{load_plan, save_plan};
 
 /// Set in the child's environment: the project file it saves to.
@@ -25,23 +27,7 @@ const POINTS: usize = 1500;
 /// Plan number `g`: its name says `g`, and every point is a function of `g`, so a loaded
 /// plan can be checked against the one it claims to be.
 fn plan(g: u64) -> Plan {
-    let mut p = Plan::new(
-        &format!("generation {g}"),
-        PartRef {
-            path: "part.stl".into(),
-            units: Units::Mm,
-            pose: Default::default(),
-        },
-        ProbeRef {
-            probe: "TP20".into(),
-            stylus: "M2-2x20".into(),
-            extension: None,
-            head: HeadAngles::default(),
-            tip_diameter: 2.0,
-            stylus_length: 20.0,
-        },
-        5.0,
-    );
+    let mut p = test_plan(&format!("generation {g}"), HeadAngles::default());
     for i in 0..POINTS {
         let x = (g as f64) * 0.001 + i as f64;
         p.add_measuring_point(

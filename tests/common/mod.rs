@@ -1,7 +1,6 @@
 //! Shared test fixtures: scenes built straight from meshes, and paths to test data.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
 use std::sync::Arc;
 
 use hvcmm::device::DeviceSample;
@@ -36,18 +35,10 @@ pub fn sample(t: f64, p: Point, v: Vector, buttons: u32) -> DeviceSample {
     }
 }
 
-/// `../shared/testdata/<rel>`, or `None` (with a note) where the folder is absent.
-pub fn testdata(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/testdata")
-        .join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("note: {} not found; test skipped", p.display());
-        None
-    }
-}
+#[path = "testdata.rs"]
+mod testdata_path;
+#[allow(unused_imports)]
+pub use testdata_path::testdata;
 
 /// Brute-force distance from `p` to the mesh, and the nearest triangle and its barycentric
 /// coordinates (an independent reference for the BVH queries).

@@ -4,7 +4,7 @@
 //! with HVCMM's own swept check.
 #![allow(dead_code)]
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use hvcmm::geometry::load::load_mesh;
 use hvcmm::geometry::pose::PartPose;
@@ -14,18 +14,10 @@ use hvcmm::math::{Isometry, Point, Vector};
 use parry3d_f64::query::{cast_shapes, ShapeCastOptions};
 use parry3d_f64::shape::TriMesh;
 
-/// `../shared/testdata/<rel>`, or `None` (with a note) where it is absent.
-pub fn testdata(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/testdata")
-        .join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        eprintln!("note: {} not found; test skipped", p.display());
-        None
-    }
-}
+#[path = "../common/testdata.rs"]
+mod testdata_path;
+#[allow(unused_imports)]
+pub use testdata_path::testdata;
 
 /// One tip-centre move of the program.
 #[derive(Clone, Copy, Debug, PartialEq)]

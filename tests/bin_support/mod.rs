@@ -1,0 +1,57 @@
+//! Shared by the tests that run the `hvcmm` binary or need a plan fixture: the command, a
+//! run that must succeed (its stderr and stdout shown when it does not), and a small plan.
+#![allow(dead_code)]
+
+use std::process::{Command, Output};
+
+use hvcmm::geometry::Units;
+use hvcmm::machine::HeadAngles;
+use hvcmm::plan::{PartRef, Plan, ProbeRef};
+
+/// The binary under test.
+pub fn hvcmm() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_hvcmm"))
+}
+
+/// Running a command that must succeed.
+pub trait RunOk {
+    /// Runs it and asserts exit status 0, printing its stderr and stdout otherwise.
+    fn ok(&mut self) -> Output;
+}
+
+impl RunOk for Command {
+    fn ok(&mut self) -> Output {
+        let out = self.output().expect("the binary runs");
+        assert!(
+            out.status.success(),
+            "{:?} failed ({}):\n{}\n{}",
+            self,
+            out.status,
+            String::from_utf8_lossy(&out.stderr),
+            String::from_utf8_lossy(&out.stdout)
+        );
+        out
+    }
+}
+
+/// An empty plan named `name` on `part.stl` (mm, resting pose) with the TP20 and the
+/// M2-2x20 stylus at head angles `head`, approach distance 5 mm.
+pub fn test_plan(name: &str, head: HeadAngles) -> Plan {
+    Plan::new(
+        name,
+        PartRef {
+            path: "part.stl".into(),
+            units: Units::Mm,
+            pose: Default::default(),
+        },
+        ProbeRef {
+            probe: "TP20".into(),
+            stylus: "M2-2x20".into(),
+            extension: None,
+            head,
+            tip_diameter: 2.0,
+            stylus_length: 20.0,
+        },
+        5.0,
+    )
+}
