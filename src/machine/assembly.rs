@@ -43,8 +43,8 @@ use std::fmt;
 /// housing, ram = 7).
 pub const MAX_COMPONENTS: usize = 8;
 
-/// Which physical part a collision shape belongs to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// Which physical part a collision shape belongs to (written by name in plan files).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Component {
     Tip,
     Stylus,

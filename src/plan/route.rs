@@ -57,7 +57,6 @@ pub struct SegmentCollision {
     /// Tip centre at first contact, part frame.
     #[serde(with = "tuple3")]
     pub point: Point,
-    #[serde(with = "ComponentDef")]
     pub component: Component,
     #[serde(with = "ObstacleDef")]
     pub obstacle: Obstacle,
@@ -140,18 +139,6 @@ impl SegmentRef {
             SegmentRef::Approach(k) => format!("approach {}", k + 1),
         }
     }
-}
-
-/// Serde mirror of [`Component`] (written by name in plan files).
-#[derive(Serialize, Deserialize)]
-#[serde(remote = "Component")]
-enum ComponentDef {
-    Tip,
-    Stylus,
-    Extension,
-    ProbeBody,
-    Head,
-    Ram,
 }
 
 /// Serde mirror of [`Obstacle`].
