@@ -12,7 +12,9 @@ use std::time::Instant;
 use super::pointer::{apply_touch, aux_click_point};
 use super::recovery::{decline, AutosaveConfig, PlanAutosave};
 use super::session::Session;
+use super::simulate::SimState;
 use super::stylus::{touch_along_ray, Touch};
+use super::teach_drive::TeachState;
 use crate::geometry::Units;
 use crate::math::{Point, Vector};
 use crate::path::workspace::{refresh_magnets, ActionError, PathWorkspace};
@@ -96,6 +98,9 @@ pub struct Editor {
     pub browse_dir: PathBuf,
     /// Centres of the named buttons drawn this frame, egui points (for `--report-ui`).
     pub widgets: BTreeMap<String, [f32; 2]>,
+    /// The mouse teach pendant and the simulated CMM run (src/app/teach_drive.rs, simulate.rs).
+    pub teach: TeachState,
+    pub sim: SimState,
     /// Bumped at every plan edit; stale check results are dropped.
     generation: u64,
     tx: Sender<Done>,
@@ -133,6 +138,8 @@ impl Editor {
             recovery_offer: None,
             browse_dir: PathBuf::from("."),
             widgets: BTreeMap::new(),
+            teach: TeachState::default(),
+            sim: SimState::default(),
             generation: 0,
             tx,
             rx,
@@ -282,6 +289,8 @@ impl Editor {
     /// Applies finished jobs and polls autosave (about once a second); call once a frame.
     pub fn tick(&mut self, now: Instant) {
         self.poll_jobs();
+        self.advance_teach();
+        self.advance_sim(now);
         self.poll_autosave(now, false);
     }
 
@@ -454,6 +463,9 @@ impl Editor {
     /// The mouse moved over the viewport at pixel (x, y): the mouse stylus presses the
     /// part where the tip ball touches along the ray (through the servo).
     pub fn hover(&mut self, x: f64, y: f64, width: u32, height: u32) {
+        if self.teach_hover(x, y, width, height) {
+            return;
+        }
         let Some(s) = &self.session else { return };
         let (o, d) = self.camera.ray(x, y, width, height);
         self.touch = touch_along_ray(&s.scene, &o, &d);
@@ -471,6 +483,10 @@ impl Editor {
     pub fn click(&mut self, x: f64, y: f64, width: u32, height: u32) {
         if let Some(b) = &self.busy {
             self.message = format!("busy ({b})");
+            return;
+        }
+        if self.teaching() {
+            self.message = "teaching: move the mouse to the segment's other end, or End teach".into();
             return;
         }
         let Some(s) = &mut self.session else { return };
@@ -527,6 +543,8 @@ impl Editor {
                 cube: s.workspace.bypass.shape == crate::path::bypass::ClearanceShape::Cube,
             });
         }
+        self.teach_overlay(&mut o);
+        self.sim_overlay(&mut o);
         o
     }
 }

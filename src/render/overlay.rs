@@ -1,6 +1,8 @@
 //! What is drawn around the part in one frame: the machine, the probe, the plan's markers,
 //! approach lines and guiding path coloured by status, the collision point, the ghost HIP
-//! and the force arrow. [`Overlay::build`] turns it into triangles and line segments.
+//! and the force arrow; while teaching or simulating, the constraint plane, the recorded
+//! teach trail and the touches a simulated run has made. [`Overlay::build`] turns it into
+//! triangles and line segments.
 
 use super::tessellate::{Lines, Solids};
 use crate::machine::{Component, MachineFrame, PosedAssembly};
@@ -29,6 +31,9 @@ pub mod palette {
     pub const BYPASS: [f32; 4] = [0.65, 0.3, 1.0, 1.0];
     pub const IMPORTED: [f32; 4] = [0.6, 0.6, 0.3, 1.0];
     pub const CLEARANCE: [f32; 4] = [0.3, 0.75, 1.0, 1.0];
+    pub const CONSTRAINT: [f32; 4] = [0.95, 0.45, 0.95, 1.0];
+    pub const TRAIL: [f32; 4] = [0.0, 1.0, 0.75, 1.0];
+    pub const TOUCHED: [f32; 4] = [0.2, 1.0, 0.2, 1.0];
 }
 
 /// A segment's check status, as drawn. (The plan's own status type maps onto this.)
@@ -141,6 +146,43 @@ impl ClearanceDraw {
     }
 }
 
+/// The force constraint plane drawn as a wire square with a grid, machine frame: centred
+/// on `center`, `half` mm from the centre to each side, with a short tick along the normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneDraw {
+    pub center: Point,
+    /// Unit normal.
+    pub normal: Vector,
+    pub half: f64,
+}
+
+impl PlaneDraw {
+    /// Grid lines per side of the square (the border included).
+    pub const GRID: usize = 5;
+
+    /// The wire edges: `GRID` lines each way across the square, then the normal tick.
+    pub fn edges(&self) -> Vec<(Point, Point)> {
+        let n = self.normal;
+        // Any unit vector not along n, made perpendicular.
+        let seed = if n.x.abs() < 0.9 {
+            Vector::x()
+        } else {
+            Vector::y()
+        };
+        let u = n.cross(&seed).normalize();
+        let v = n.cross(&u);
+        let h = self.half;
+        let mut e = Vec::with_capacity(2 * Self::GRID + 1);
+        for i in 0..Self::GRID {
+            let s = -h + 2.0 * h * i as f64 / (Self::GRID - 1) as f64;
+            e.push((self.center + u * s - v * h, self.center + u * s + v * h));
+            e.push((self.center + v * s - u * h, self.center + v * s + u * h));
+        }
+        e.push((self.center, self.center + n * (h * 0.2)));
+        e
+    }
+}
+
 /// A drawn polyline, part frame.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PathLine {
@@ -169,6 +211,12 @@ pub struct Overlay {
     pub path_points: Vec<PathMarker>,
     /// The bypass clearance plane or cube, when shown.
     pub clearance: Option<ClearanceDraw>,
+    /// The force constraint plane, while one is active.
+    pub constraint: Option<PlaneDraw>,
+    /// The HIP samples a teach recording has kept so far, machine frame.
+    pub trail: Vec<Point>,
+    /// Touch positions a simulated run has reached, part frame.
+    pub touched: Vec<Point>,
     /// First contact found by a path check, part frame.
     pub collision: Option<Point>,
     /// The haptic interface point when it is inside the part, machine frame.
@@ -282,6 +330,15 @@ impl Overlay {
                 lines.segment(&a, &b, self.line_width * 0.5, palette::CLEARANCE);
             }
         }
+        if let Some(c) = &self.constraint {
+            for (a, b) in c.edges() {
+                lines.segment(&a, &b, self.line_width * 0.5, palette::CONSTRAINT);
+            }
+        }
+        lines.polyline(&self.trail, self.line_width, palette::TRAIL);
+        for p in &self.touched {
+            solids.ball(&to_machine(p), r * 1.1, palette::TOUCHED);
+        }
         if let Some(c) = &self.collision {
             solids.ball(&to_machine(c), r * 1.4, palette::COLLISION_POINT);
         }
@@ -392,6 +449,37 @@ mod tests {
         assert_eq!(count(palette::BYPASS), 36);
         assert!(count(palette::AUXILIARY) > 36 && count(palette::TAUGHT) > 36);
         assert!(count(palette::COLLISION_POINT) > 0);
+    }
+
+    #[test]
+    fn the_constraint_plane_grid_lies_in_the_plane_and_trail_and_touches_are_drawn() {
+        let n = Vector::new(1.0, 2.0, -0.5).normalize();
+        let c = Point::new(3.0, -4.0, 20.0);
+        let d = PlaneDraw {
+            center: c,
+            normal: n,
+            half: 10.0,
+        };
+        let e = d.edges();
+        assert_eq!(e.len(), 2 * PlaneDraw::GRID + 1);
+        let (grid, tick) = e.split_at(2 * PlaneDraw::GRID);
+        for (a, b) in grid {
+            assert!((a - c).dot(&n).abs() < 1e-12 && (b - c).dot(&n).abs() < 1e-12);
+            assert!(((b - a).norm() - 20.0).abs() < 1e-9);
+            // Inside the square's circumscribed circle.
+            assert!((a - c).norm() <= 10.0 * 2f64.sqrt() + 1e-9);
+        }
+        assert!(((tick[0].1 - tick[0].0).normalize() - n).norm() < 1e-12);
+        let mut o = Overlay::new(Isometry::identity(), 100.0);
+        o.constraint = Some(d);
+        o.trail = vec![Point::origin(), Point::new(1.0, 0.0, 0.0), Point::new(1.0, 1.0, 0.0)];
+        o.touched = vec![Point::new(5.0, 5.0, 5.0)];
+        let (mut s, mut x, mut l) = (Solids::default(), Solids::default(), Lines::default());
+        o.build(&mut s, &mut x, &mut l);
+        let lines_of = |c: [f32; 4]| l.vertices.iter().filter(|v| v.color == c).count();
+        assert_eq!(lines_of(palette::CONSTRAINT), 6 * e.len());
+        assert_eq!(lines_of(palette::TRAIL), 6 * 2);
+        assert!(s.vertices.iter().any(|v| v.color == palette::TOUCHED));
     }
 
     #[test]

@@ -4,6 +4,7 @@
 
 pub mod panels;
 pub mod path_panel;
+pub mod teach_panel;
 pub mod toolbar;
 
 use egui::{Panel, PointerButton, Sense, Ui};
@@ -156,7 +157,8 @@ fn viewport(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32) {
     }
     if resp.hovered() {
         let scroll = ui.input(|i| i.smooth_scroll_delta.y) as f64;
-        if scroll != 0.0 {
+        // While teaching without a constraint plane the wheel moves the HIP instead.
+        if scroll != 0.0 && !ed.teach_wheel(scroll) {
             ed.camera.zoom((-scroll * 0.002).exp());
         }
     }

@@ -1,7 +1,8 @@
 //! The Path section: link, check, automatic bypass (clearance, plane or cube, drawn when
 //! shown), the per-segment status list with selection, the auxiliary point tool, the
-//! selected path point (move, delete) and undo/redo. Every edit is a path [`Action`] run
-//! through the session's workspace, as a script would.
+//! selected path point (move, delete) and undo/redo, then the Teach and Simulate sections
+//! ([`super::teach_panel`]). Every edit is a path [`Action`] run through the session's
+//! workspace, as a script would.
 
 use egui::Ui;
 
@@ -170,4 +171,10 @@ pub fn path_panel(ui: &mut Ui, ed: &mut Editor) {
     if let Some(a) = action {
         ed.action(a);
     }
+    egui::CollapsingHeader::new("Teach")
+        .default_open(true)
+        .show(ui, |ui| super::teach_panel::teach_section(ui, ed));
+    egui::CollapsingHeader::new("Simulate the CMM run")
+        .default_open(true)
+        .show(ui, |ui| super::teach_panel::simulate_section(ui, ed));
 }

@@ -1,0 +1,576 @@
+//! The simulated CMM run (a training run): the probe moves along the plan's final path in
+//! the order the DMIS program visits it — the lead-in moves, then per measuring point its
+//! OP, the approach to the touch position (tip centre at MP + r·n) and the retract to the
+//! OP, then the leg's path points to the next OP ([`Plan::leg_points`]), and the exit
+//! moves — at a travel speed and a slower touch speed. [`SimPath`] is that polyline of
+//! tip-centre positions in the machine frame with times; [`Simulation`] plays it and
+//! tests the posed assembly at positions at most [`SAMPLE_SPACING`] apart with the servo's
+//! collision check (every component but the tip against the part and the table,
+//! [`invalid_contact`]) and the tip ball itself; a crash stops the run at the first
+//! contact (found by bisection) and names the component and where.
+
+use std::time::Instant;
+
+use super::editor::Editor;
+use crate::haptics::collision::{invalid_contact, InvalidContact, Obstacle};
+use crate::haptics::HapticScene;
+use crate::machine::Component;
+use crate::math::Point;
+use crate::path::check::APPROACH_END_TOLERANCE;
+use crate::path::plan_check::touch_position;
+use crate::plan::{label, Plan};
+use crate::render::Overlay;
+
+/// Default travel speed (legs, lead-in, exit), mm/s.
+pub const TRAVEL_SPEED: f64 = 50.0;
+/// Default approach and retract speed, mm/s.
+pub const TOUCH_SPEED: f64 = 5.0;
+/// The largest distance between two tested positions, mm.
+pub const SAMPLE_SPACING: f64 = 0.25;
+/// A crash is located to this distance along the path, mm.
+pub const CRASH_PRECISION: f64 = 1.0e-4;
+/// The longest frame step a run takes, s (a stalled frame does not jump the probe).
+pub const MAX_FRAME_STEP: f64 = 0.1;
+
+/// The speeds of a simulated run, mm/s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimSpeeds {
+    pub travel: f64,
+    /// Approach to the touch and retract.
+    pub touch: f64,
+}
+
+impl Default for SimSpeeds {
+    fn default() -> Self {
+        SimSpeeds {
+            travel: TRAVEL_SPEED,
+            touch: TOUCH_SPEED,
+        }
+    }
+}
+
+/// What a piece of the run is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PieceKind {
+    /// A move of an imported program before the first OP.
+    LeadIn,
+    /// From OP_k to MP_k's touch position (0-based k).
+    Approach(usize),
+    /// From the touch position back to OP_k.
+    Retract(usize),
+    /// A straight piece of guiding segment k + 1 (0-based leg k).
+    Leg(usize),
+    /// A move of an imported program after the last measuring point.
+    Exit,
+}
+
+impl PieceKind {
+    /// "segment 2 (OP2 to OP3)", "approach of MP001", ...
+    pub fn describe(&self) -> String {
+        match *self {
+            PieceKind::LeadIn => "the lead-in".into(),
+            PieceKind::Approach(k) => format!("the approach of {}", label(k + 1)),
+            PieceKind::Retract(k) => format!("the retract from {}", label(k + 1)),
+            PieceKind::Leg(k) => format!("segment {} (OP{} to OP{})", k + 1, k + 1, k + 2),
+            PieceKind::Exit => "the exit".into(),
+        }
+    }
+
+    /// Approach and retract: the tip touches the part at one end.
+    pub fn is_touch(&self) -> bool {
+        matches!(self, PieceKind::Approach(_) | PieceKind::Retract(_))
+    }
+}
+
+/// One straight move of the run, machine frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Piece {
+    pub kind: PieceKind,
+    pub from: Point,
+    pub to: Point,
+    /// mm/s.
+    pub speed: f64,
+    /// When it starts and how long it takes, s.
+    pub start: f64,
+    pub duration: f64,
+}
+
+impl Piece {
+    /// The tip centre at time `t` (clamped to the piece).
+    pub fn at(&self, t: f64) -> Point {
+        if t >= self.start + self.duration {
+            return self.to;
+        }
+        let u = ((t - self.start) / self.duration).max(0.0);
+        self.from + (self.to - self.from) * u
+    }
+}
+
+/// The timed polyline of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimPath {
+    start: Point,
+    pieces: Vec<Piece>,
+    /// When the tip reaches MP k's touch position.
+    touches: Vec<f64>,
+    duration: f64,
+}
+
+impl SimPath {
+    /// The run of `plan` in `scene` (tip radius, part pose). Pieces of no length are left
+    /// out. Errors for a plan without measuring points or speeds that are not positive.
+    pub fn from_plan(plan: &Plan, scene: &HapticScene, speeds: &SimSpeeds) -> Result<SimPath, String> {
+        for (what, v) in [("travel", speeds.travel), ("touch", speeds.touch)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("the {what} speed must be a positive number of mm/s, not {v}"));
+            }
+        }
+        let Some(first) = plan.points.first() else {
+            return Err("the plan has no measuring points to run".into());
+        };
+        let r = scene.assembly.tip_radius();
+        let to_m = |p: &Point| scene.part_pose * p;
+        let start = to_m(&plan.lead_in.first().map_or(first.offset_point, |m| m.at));
+        let mut b = Builder {
+            pieces: Vec::new(),
+            at: start,
+            t: 0.0,
+        };
+        for m in plan.lead_in.iter().skip(1) {
+            b.go(PieceKind::LeadIn, to_m(&m.at), speeds.travel);
+        }
+        b.go(PieceKind::LeadIn, to_m(&first.offset_point), speeds.travel);
+        let mut touches = Vec::with_capacity(plan.points.len());
+        for (k, mp) in plan.points.iter().enumerate() {
+            let op = to_m(&mp.offset_point);
+            let touch = touch_position(plan, k, r).map_or(op, |p| to_m(&p));
+            b.go(PieceKind::Approach(k), touch, speeds.touch);
+            touches.push(b.t);
+            b.go(PieceKind::Retract(k), op, speeds.touch);
+            let leg = plan.leg_points(k);
+            for p in leg.iter().skip(1) {
+                b.go(PieceKind::Leg(k), to_m(p), speeds.travel);
+            }
+        }
+        for m in &plan.exit {
+            b.go(PieceKind::Exit, to_m(&m.at), speeds.travel);
+        }
+        Ok(SimPath {
+            start,
+            duration: b.t,
+            pieces: b.pieces,
+            touches,
+        })
+    }
+
+    pub fn pieces(&self) -> &[Piece] {
+        &self.pieces
+    }
+
+    /// How long the run takes, s.
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
+    /// The index of the piece running at `t` (at a joint: the next piece); `None` for a
+    /// run without motion.
+    pub fn piece_index_at(&self, t: f64) -> Option<usize> {
+        if self.pieces.is_empty() {
+            return None;
+        }
+        let i = self.pieces.partition_point(|p| p.start + p.duration <= t);
+        Some(i.min(self.pieces.len() - 1))
+    }
+
+    pub fn piece_at(&self, t: f64) -> Option<&Piece> {
+        self.piece_index_at(t).map(|i| &self.pieces[i])
+    }
+
+    /// The tip centre at time `t` (clamped to the run), machine frame.
+    pub fn position_at(&self, t: f64) -> Point {
+        self.piece_at(t.clamp(0.0, self.duration))
+            .map_or(self.start, |p| p.at(t))
+    }
+
+    /// When the tip reaches the touch position of MP k (0-based).
+    pub fn touch_time(&self, k: usize) -> Option<f64> {
+        self.touches.get(k).copied()
+    }
+
+    /// How many touches have been made by time `t`.
+    pub fn touches_by(&self, t: f64) -> usize {
+        self.touches.partition_point(|&tt| tt <= t)
+    }
+}
+
+struct Builder {
+    pieces: Vec<Piece>,
+    at: Point,
+    t: f64,
+}
+
+impl Builder {
+    fn go(&mut self, kind: PieceKind, to: Point, speed: f64) {
+        let len = (to - self.at).norm();
+        if len > 0.0 {
+            let duration = len / speed;
+            self.pieces.push(Piece {
+                kind,
+                from: self.at,
+                to,
+                speed,
+                start: self.t,
+                duration,
+            });
+            self.t += duration;
+        }
+        self.at = to;
+    }
+}
+
+/// Where a simulated run crashed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crash {
+    /// Run time at first contact, s.
+    pub t: f64,
+    /// Tip centre at first contact, machine frame and part frame.
+    pub at: Point,
+    pub at_part: Point,
+    pub component: Component,
+    pub obstacle: Obstacle,
+    pub piece: PieceKind,
+}
+
+impl Crash {
+    /// "crash on segment 2 (OP2 to OP3) at t = 3.214 s: the stylus touches the part with
+    /// the tip centre at (x, y, z)" (part frame).
+    pub fn describe(&self) -> String {
+        format!(
+            "crash on {} at t = {:.3} s: the {} touches the {} with the tip centre at ({:.3}, {:.3}, {:.3})",
+            self.piece.describe(),
+            self.t,
+            self.component.name(),
+            self.obstacle.name(),
+            self.at_part.x,
+            self.at_part.y,
+            self.at_part.z
+        )
+    }
+}
+
+/// What touches what with the tip centre at `tip` (machine frame): the tip ball first
+/// (shrunk by [`APPROACH_END_TOLERANCE`] on approach and retract pieces, where it ends
+/// touching the MP), then the servo's check of the other components.
+pub fn crash_at(scene: &HapticScene, tip: &Point, touching: bool) -> Option<InvalidContact> {
+    let shrink = if touching { APPROACH_END_TOLERANCE } else { 0.0 };
+    let r = (scene.assembly.tip_radius() - shrink).max(0.0);
+    let tip_hits = |obstacle| {
+        Some(InvalidContact {
+            component: Component::Tip,
+            obstacle,
+        })
+    };
+    if tip.z - r < scene.table_top_z {
+        return tip_hits(Obstacle::Table);
+    }
+    if scene.part.intersects_ball(&(scene.part_pose_inv * tip), r).is_some() {
+        return tip_hits(Obstacle::Part);
+    }
+    invalid_contact(scene, tip)
+}
+
+/// A run being played.
+#[derive(Clone, Debug)]
+pub struct Simulation {
+    path: SimPath,
+    t: f64,
+    playing: bool,
+    /// The start position has been tested.
+    started: bool,
+    factor: f64,
+    crash: Option<Crash>,
+}
+
+impl Simulation {
+    /// A paused run at its start.
+    pub fn new(path: SimPath) -> Simulation {
+        Simulation {
+            path,
+            t: 0.0,
+            playing: false,
+            started: false,
+            factor: 1.0,
+            crash: None,
+        }
+    }
+
+    pub fn path(&self) -> &SimPath {
+        &self.path
+    }
+
+    /// Run time, s.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Fraction of the run done, in [0, 1].
+    pub fn progress(&self) -> f64 {
+        if self.path.duration() > 0.0 {
+            (self.t / self.path.duration()).clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    }
+
+    /// The tip centre now, machine frame.
+    pub fn tip(&self) -> Point {
+        self.crash.map_or_else(|| self.path.position_at(self.t), |c| c.at)
+    }
+
+    /// The piece running now.
+    pub fn piece(&self) -> Option<&Piece> {
+        self.path.piece_at(self.t)
+    }
+
+    /// Touches made so far.
+    pub fn touched(&self) -> usize {
+        self.path.touches_by(self.t)
+    }
+
+    pub fn crash(&self) -> Option<&Crash> {
+        self.crash.as_ref()
+    }
+
+    /// Ran to the end without a crash.
+    pub fn finished(&self) -> bool {
+        self.crash.is_none() && self.started && self.t >= self.path.duration()
+    }
+
+    pub fn is_playing(&self) -> bool {
+        self.playing
+    }
+
+    /// Plays on (not after a crash or the end).
+    pub fn play(&mut self) {
+        self.playing = self.crash.is_none() && !self.finished();
+    }
+
+    pub fn pause(&mut self) {
+        self.playing = false;
+    }
+
+    /// Run seconds per wall second (positive; others are ignored).
+    pub fn set_factor(&mut self, f: f64) {
+        if f.is_finite() && f > 0.0 {
+            self.factor = f;
+        }
+    }
+
+    pub fn factor(&self) -> f64 {
+        self.factor
+    }
+
+    /// Advances a playing run by `dt` wall seconds (at most [`MAX_FRAME_STEP`]) times the
+    /// speed factor; returns the crash if it stopped at one.
+    pub fn advance(&mut self, dt: f64, scene: &HapticScene) -> Option<&Crash> {
+        if !self.playing || !(dt.is_finite() && dt > 0.0) {
+            return None;
+        }
+        let to = self.t + dt.min(MAX_FRAME_STEP) * self.factor;
+        self.run_to(to, scene)
+    }
+
+    /// Runs to time `to` (clamped to the run), testing the assembly at most
+    /// [`SAMPLE_SPACING`] apart and at every joint; stops at the first crash.
+    pub fn run_to(&mut self, to: f64, scene: &HapticScene) -> Option<&Crash> {
+        if self.crash.is_some() {
+            return self.crash.as_ref();
+        }
+        let end = to.min(self.path.duration());
+        if !self.started {
+            self.started = true;
+            let (p, touching) = self
+                .path
+                .piece_at(0.0)
+                .map_or((self.path.start, false), |p| (p.from, p.kind.is_touch()));
+            if let Some(c) = crash_at(scene, &p, touching) {
+                self.stop_at(0.0, p, c, scene);
+                return self.crash.as_ref();
+            }
+        }
+        let mut t = self.t;
+        while t < end {
+            let Some(i) = self.path.piece_index_at(t) else {
+                break;
+            };
+            let piece = self.path.pieces[i];
+            let next = (t + SAMPLE_SPACING / piece.speed)
+                .min(piece.start + piece.duration)
+                .min(end);
+            let touching = piece.kind.is_touch();
+            if crash_at(scene, &piece.at(next), touching).is_some() {
+                let (mut lo, mut hi) = (t, next);
+                while (hi - lo) * piece.speed > CRASH_PRECISION {
+                    let mid = 0.5 * (lo + hi);
+                    if crash_at(scene, &piece.at(mid), touching).is_some() {
+                        hi = mid;
+                    } else {
+                        lo = mid;
+                    }
+                }
+                let at = piece.at(hi);
+                if let Some(c) = crash_at(scene, &at, touching) {
+                    self.stop_at(hi, at, c, scene);
+                    return self.crash.as_ref();
+                }
+            }
+            if next <= t {
+                break; // no progress (a run of zero length)
+            }
+            t = next;
+        }
+        self.t = end.max(self.t);
+        if self.t >= self.path.duration() {
+            self.playing = false;
+        }
+        None
+    }
+
+    fn stop_at(&mut self, t: f64, at: Point, c: InvalidContact, scene: &HapticScene) {
+        self.t = t;
+        self.playing = false;
+        self.crash = Some(Crash {
+            t,
+            at,
+            at_part: scene.part_pose_inv * at,
+            component: c.component,
+            obstacle: c.obstacle,
+            piece: self.path.piece_at(t).map_or(PieceKind::LeadIn, |p| p.kind),
+        });
+    }
+
+    /// Plays the whole run at once (headless): the crash, if any.
+    pub fn run_to_end(&mut self, scene: &HapticScene) -> Option<Crash> {
+        self.run_to(self.path.duration(), scene).copied()
+    }
+}
+
+/// The Simulate section's state in the editor.
+#[derive(Clone, Debug)]
+pub struct SimState {
+    pub speeds: SimSpeeds,
+    /// Run seconds per wall second.
+    pub factor: f64,
+    pub run: Option<Simulation>,
+    /// The plan the run was made from: an edit stops it.
+    plan: Option<Plan>,
+    last: Option<Instant>,
+}
+
+impl Default for SimState {
+    fn default() -> Self {
+        SimState {
+            speeds: SimSpeeds::default(),
+            factor: 1.0,
+            run: None,
+            plan: None,
+            last: None,
+        }
+    }
+}
+
+impl Editor {
+    /// Plays the simulated run: resumes a paused one, else starts one on the plan.
+    pub fn sim_play(&mut self) {
+        if self.teaching() {
+            self.message = "end teaching before simulating the run".into();
+            return;
+        }
+        let Some(s) = &self.session else { return };
+        let resumable = self.sim.run.as_ref().is_some_and(|r| {
+            r.crash().is_none() && !r.finished() && self.sim.plan.as_ref() == Some(&s.plan)
+        });
+        if !resumable {
+            match SimPath::from_plan(&s.plan, &s.scene, &self.sim.speeds) {
+                Ok(path) => {
+                    self.message = format!(
+                        "simulating the run: {} pieces, {:.1} s",
+                        path.pieces().len(),
+                        path.duration()
+                    );
+                    self.sim.run = Some(Simulation::new(path));
+                    self.sim.plan = Some(s.plan.clone());
+                }
+                Err(e) => {
+                    self.message = format!("cannot simulate: {e}");
+                    return;
+                }
+            }
+        }
+        self.sim.last = None;
+        if let Some(r) = &mut self.sim.run {
+            r.set_factor(self.sim.factor);
+            r.play();
+        }
+    }
+
+    pub fn sim_pause(&mut self) {
+        if let Some(r) = &mut self.sim.run {
+            r.pause();
+        }
+    }
+
+    /// Stops the run; the probe goes back to the mouse.
+    pub fn sim_stop(&mut self) {
+        self.sim.run = None;
+        self.sim.plan = None;
+    }
+
+    /// Once a frame: a playing run moves on by the wall time since the last frame; a
+    /// crash or the end of the run says so in the message, and an edit of the plan stops
+    /// the run.
+    pub fn advance_sim(&mut self, now: Instant) {
+        let dt = self
+            .sim
+            .last
+            .replace(now)
+            .map_or(0.0, |l| now.saturating_duration_since(l).as_secs_f64());
+        let (Some(r), Some(s)) = (&mut self.sim.run, &self.session) else {
+            return;
+        };
+        if self.sim.plan.as_ref() != Some(&s.plan) {
+            self.message = "the plan changed: the simulated run stopped (play to restart)".into();
+            self.sim_stop();
+            return;
+        }
+        if !r.is_playing() {
+            return;
+        }
+        r.set_factor(self.sim.factor);
+        if let Some(c) = r.advance(dt, &s.scene) {
+            self.message = c.describe();
+        } else if r.finished() {
+            self.message = format!(
+                "simulated run finished: {} touches in {:.1} s, no collision",
+                r.touched(),
+                r.path().duration()
+            );
+        }
+    }
+
+    /// Draws the run: the probe at the simulated tip, the component that crashed red, the
+    /// touches made.
+    pub fn sim_overlay(&self, o: &mut Overlay) {
+        let (Some(r), Some(s)) = (&self.sim.run, &self.session) else {
+            return;
+        };
+        o.probe = Some(s.scene.assembly.posed_at(&r.tip()));
+        o.ghost_hip = None;
+        o.force = None;
+        o.invalid = r.crash().map(|c| c.component);
+        let radius = s.scene.assembly.tip_radius();
+        o.touched = (0..r.touched())
+            .filter_map(|k| touch_position(&s.plan, k, radius))
+            .collect();
+    }
+}

@@ -1,0 +1,600 @@
+//! The teach pendant driven with the mouse (paper §3.3.2), off the live servo: while a
+//! guiding segment is taught, the tip is a free virtual stylus. The cursor ray meets a work
+//! plane — the active force constraint plane if there is one, else a plane facing the
+//! camera through the leg's start OP (the mouse wheel moves it, and the HIP with it, along
+//! its normal) — and that point is the HIP's target. [`TeachDrive`] keeps ONE persistent
+//! [`Servo`] and moves the HIP to the target in straight 1 ms steps at a set speed (a
+//! simulated 1 kHz clock, at most [`MAX_TICKS_PER_FRAME`] ticks a frame; the rest carries
+//! over to the next frame). Each step is a `Servo::tick` followed by the workspace's teach
+//! tick, so the recorder sees every sample (HIP, proxy, contact) exactly as in a scripted
+//! replay: the proxy cannot pass through the part (god object) and samples in contact are
+//! skipped. When the recording reaches the leg's other end the workspace puts it into the
+//! leg (undoable) and the editor ends teaching, which releases the constraint plane.
+
+use super::editor::Editor;
+use super::session::Session;
+use crate::device::DeviceSample;
+use crate::haptics::constraint::ConstraintPlane;
+use crate::haptics::{Contact, HapticScene, Servo, ServoOutput};
+use crate::machine::Component;
+use crate::math::{Point, Vector};
+use crate::path::teach::{TeachProgress, TeachRecorder};
+use crate::path::workspace::{ActionError, CONSTRAINT_GAIN};
+use crate::path::Action;
+use crate::render::overlay::PlaneDraw;
+use crate::render::Overlay;
+
+/// One servo step of the simulated clock, s.
+pub const TICK_S: f64 = 1.0e-3;
+/// Default HIP speed towards the cursor, mm/s (0.1 mm per tick).
+pub const DEFAULT_HIP_SPEED: f64 = 100.0;
+/// The most servo ticks one frame runs.
+pub const MAX_TICKS_PER_FRAME: usize = 100;
+/// How far the wheel moves the free work plane per egui scroll point, mm.
+pub const WHEEL_MM_PER_POINT: f64 = 0.1;
+/// Targets further than this from the machine origin are ignored, mm.
+pub const MAX_TARGET_COORDINATE: f64 = 1.0e5;
+/// Trail points are kept at least this far apart, mm.
+const TRAIL_SPACING: f64 = 0.5;
+
+/// A plane the cursor ray meets, machine frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorkPlane {
+    pub origin: Point,
+    /// Unit normal.
+    pub normal: Vector,
+}
+
+impl WorkPlane {
+    /// The plane through `origin` with normal `normal` (normalised); `None` without a
+    /// direction.
+    pub fn new(origin: Point, normal: Vector) -> Option<WorkPlane> {
+        let n = normal.try_normalize(1e-12)?;
+        origin.coords.iter().all(|c| c.is_finite()).then_some(WorkPlane { origin, normal: n })
+    }
+
+    /// Where the ray `origin + t·dir` (t > 0) meets the plane; `None` when it runs along
+    /// the plane or away from it.
+    pub fn meet(&self, origin: &Point, dir: &Vector) -> Option<Point> {
+        let d = dir.try_normalize(0.0)?;
+        let den = d.dot(&self.normal);
+        if den.abs() < 1e-6 {
+            return None;
+        }
+        let t = (self.origin - origin).dot(&self.normal) / den;
+        (t > 0.0 && t.is_finite()).then(|| origin + d * t)
+    }
+
+    /// Signed distance of `p` from the plane, mm.
+    pub fn distance(&self, p: &Point) -> f64 {
+        (p - self.origin).dot(&self.normal)
+    }
+}
+
+impl From<&ConstraintPlane> for WorkPlane {
+    fn from(c: &ConstraintPlane) -> WorkPlane {
+        WorkPlane {
+            origin: c.origin,
+            normal: c.normal,
+        }
+    }
+}
+
+/// The mouse-driven teach pendant of one guiding segment.
+#[derive(Clone, Debug)]
+pub struct TeachDrive {
+    segment: usize,
+    servo: Servo,
+    last: Option<ServoOutput>,
+    /// The HIP of the last sample and where it is heading, machine frame.
+    hip: Point,
+    target: Point,
+    /// Simulated time of the last sample, s.
+    t: f64,
+    speed: f64,
+    max_ticks: usize,
+    /// The camera-facing work plane used without a constraint plane.
+    free: WorkPlane,
+    /// Mirrors the workspace's recorder (same samples, same settings) to report progress.
+    shadow: TeachRecorder,
+    progress: TeachProgress,
+    samples: Vec<DeviceSample>,
+    trail: Vec<Point>,
+    log: Vec<String>,
+}
+
+impl TeachDrive {
+    /// Begins teaching 1-based guiding segment `segment` (`Action::BeginTeach` through the
+    /// session's workspace): the HIP starts at the leg's start OP, the free work plane
+    /// faces `view_dir` (the camera's forward direction) through it, and the first sample
+    /// is fed there, so recording starts at once when the OP is free.
+    pub fn new(
+        session: &mut Session,
+        segment: usize,
+        view_dir: &Vector,
+    ) -> Result<(TeachDrive, Vec<String>), ActionError> {
+        let log = session.apply(&Action::BeginTeach { segment })?;
+        let shadow = TeachRecorder::new(&session.plan, segment, &session.workspace.teach)?;
+        let start = session.scene.part_pose * session.plan.points[shadow.leg()].offset_point;
+        let free = WorkPlane::new(start, *view_dir)
+            .or_else(|| WorkPlane::new(start, Vector::z()))
+            .ok_or_else(|| ActionError::Invalid("no work plane at the start OP".into()))?;
+        let mut drive = TeachDrive {
+            segment,
+            servo: Servo::new(),
+            last: None,
+            hip: start,
+            target: start,
+            t: 0.0,
+            speed: DEFAULT_HIP_SPEED,
+            max_ticks: MAX_TICKS_PER_FRAME,
+            free,
+            shadow,
+            progress: TeachProgress::Waiting,
+            samples: Vec::with_capacity(MAX_TICKS_PER_FRAME),
+            trail: Vec::new(),
+            log: Vec::new(),
+        };
+        drive.samples.clear();
+        drive.tick(session, start, Vector::zeros());
+        Ok((drive, log))
+    }
+
+    /// The guiding segment being taught (1-based).
+    pub fn segment(&self) -> usize {
+        self.segment
+    }
+
+    /// The HIP speed towards the target, mm/s (positive; others are ignored).
+    pub fn set_speed(&mut self, mm_per_s: f64) {
+        if mm_per_s.is_finite() && mm_per_s > 0.0 {
+            self.speed = mm_per_s;
+        }
+    }
+
+    pub fn speed(&self) -> f64 {
+        self.speed
+    }
+
+    /// The most ticks one call of [`TeachDrive::advance`] runs (at least 1).
+    pub fn set_max_ticks(&mut self, n: usize) {
+        self.max_ticks = n.max(1);
+    }
+
+    /// The plane the cursor moves the HIP on: the scene's constraint plane if one is
+    /// active, else the free plane facing the camera.
+    pub fn work_plane(&self, scene: &HapticScene) -> WorkPlane {
+        scene.constraint.as_ref().map_or(self.free, WorkPlane::from)
+    }
+
+    /// Aims the HIP where the cursor ray `origin + t·dir` meets the work plane and returns
+    /// that target. Without a constraint plane, when the camera has turned (`view_dir`,
+    /// its forward direction, changed), the free plane first turns to face it through the
+    /// current target.
+    pub fn aim(
+        &mut self,
+        scene: &HapticScene,
+        view_dir: &Vector,
+        origin: &Point,
+        dir: &Vector,
+    ) -> Option<Point> {
+        if scene.constraint.is_none() {
+            if let Some(n) = view_dir.try_normalize(1e-12) {
+                if (n - self.free.normal).norm() > 1e-9 {
+                    self.free = WorkPlane::new(self.target, n).unwrap_or(self.free);
+                }
+            }
+        }
+        let p = self.work_plane(scene).meet(origin, dir)?;
+        self.set_target(p).then_some(p)
+    }
+
+    /// Moves the free work plane (and the target) `mm` along its normal (positive: away
+    /// from the viewer). Refused (false) while a constraint plane holds the HIP.
+    pub fn wheel(&mut self, scene: &HapticScene, mm: f64) -> bool {
+        if scene.constraint.is_some() || !mm.is_finite() {
+            return false;
+        }
+        let shift = self.free.normal * mm;
+        self.free.origin += shift;
+        self.set_target(self.target + shift)
+    }
+
+    /// Sets where the HIP heads (machine frame); false (and unchanged) for a position that
+    /// is not finite or absurdly far.
+    pub fn set_target(&mut self, p: Point) -> bool {
+        let ok = p
+            .coords
+            .iter()
+            .all(|c| c.is_finite() && c.abs() <= MAX_TARGET_COORDINATE);
+        if ok {
+            self.target = p;
+        }
+        ok
+    }
+
+    pub fn target(&self) -> Point {
+        self.target
+    }
+
+    /// Sets the target and advances towards it (one frame's ticks).
+    pub fn move_to(&mut self, target: Point, session: &mut Session) -> TeachProgress {
+        self.set_target(target);
+        self.advance(session)
+    }
+
+    /// Runs up to the frame's ticks towards the target: each moves the HIP in a straight
+    /// line by `speed · 1 ms` (the last one exactly onto the target), ticks the servo and
+    /// feeds the workspace's teach recorder. Stops when the target or the recording's end
+    /// is reached; nothing runs once the workspace stopped teaching.
+    pub fn advance(&mut self, session: &mut Session) -> TeachProgress {
+        self.samples.clear();
+        let step = self.speed * TICK_S;
+        for _ in 0..self.max_ticks {
+            if self.progress == TeachProgress::Reached || !session.workspace.teaching() {
+                break;
+            }
+            let d = self.target - self.hip;
+            let dist = d.norm();
+            if dist <= 1e-12 {
+                break;
+            }
+            let next = if dist <= step {
+                self.target
+            } else {
+                self.hip + d * (step / dist)
+            };
+            let velocity = (next - self.hip) / TICK_S;
+            self.tick(session, next, velocity);
+        }
+        self.progress
+    }
+
+    fn tick(&mut self, session: &mut Session, at: Point, velocity: Vector) {
+        self.t += TICK_S;
+        let sample = DeviceSample {
+            t: self.t,
+            position: at,
+            velocity,
+            buttons: 0,
+        };
+        self.samples.push(sample);
+        let out = self.servo.tick(&session.scene, &sample);
+        self.hip = at;
+        let to_part = session.scene.part_pose_inv;
+        let (hip, proxy) = (to_part * out.hip, to_part * out.proxy);
+        self.progress = self.shadow.record(&hip, &out.contact);
+        let s = session;
+        self.log.extend(
+            s.workspace
+                .tick(&mut s.plan, &mut s.scene, &hip, &proxy, &out.contact),
+        );
+        let kept = matches!(out.contact, Contact::None) && self.progress != TeachProgress::Waiting;
+        if kept
+            && self
+                .trail
+                .last()
+                .is_none_or(|l| (l - out.hip).norm() >= TRAIL_SPACING)
+        {
+            self.trail.push(out.hip);
+        }
+        self.last = Some(out);
+    }
+
+    /// Ticks still needed to reach the target at the current speed.
+    pub fn pending_ticks(&self) -> usize {
+        if self.progress == TeachProgress::Reached {
+            return 0;
+        }
+        ((self.target - self.hip).norm() / (self.speed * TICK_S) - 1e-9).ceil().max(0.0) as usize
+    }
+
+    /// The HIP of the last sample, machine frame.
+    pub fn hip(&self) -> Point {
+        self.hip
+    }
+
+    /// The servo's proxy (where the tip is drawn), machine frame.
+    pub fn proxy(&self) -> Point {
+        self.last.map_or(self.hip, |o| o.proxy)
+    }
+
+    /// The servo's last output.
+    pub fn output(&self) -> Option<&ServoOutput> {
+        self.last.as_ref()
+    }
+
+    pub fn progress(&self) -> TeachProgress {
+        self.progress
+    }
+
+    /// Samples skipped by the recorder because the servo reported a contact.
+    pub fn skipped(&self) -> usize {
+        self.shadow.skipped()
+    }
+
+    /// The samples fed by the last call ([`TeachDrive::new`] or [`TeachDrive::advance`]).
+    pub fn samples(&self) -> &[DeviceSample] {
+        &self.samples
+    }
+
+    /// Recorded HIPs so far (thinned to [`TRAIL_SPACING`]), machine frame.
+    pub fn trail(&self) -> &[Point] {
+        &self.trail
+    }
+
+    /// The complete raw recording (part frame, OP_k first) once the end was reached.
+    pub fn recording(&self) -> Option<&[Point]> {
+        self.shadow.finished()
+    }
+
+    /// The workspace's report lines since the last call (the taught segment's summary).
+    pub fn take_log(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.log)
+    }
+}
+
+/// The constraint plane containing guiding segment `a b` (machine frame) that faces the
+/// view best (its normal is the view direction made perpendicular to the segment), as the
+/// extra point [`Action::ConstraintPlane`] takes; `None` when the segment runs along the
+/// view or has no length.
+pub fn facing_view_point(a: &Point, b: &Point, view_dir: &Vector) -> Option<Point> {
+    let u = (b - a).try_normalize(1e-9)?;
+    let n = (view_dir - u * view_dir.dot(&u)).try_normalize(1e-6)?;
+    let w = u.cross(&n);
+    let len = (b - a).norm().max(10.0);
+    Some(Point::from((a.coords + b.coords) * 0.5) + w * len)
+}
+
+/// The Teach section's state in the editor.
+#[derive(Clone, Debug)]
+pub struct TeachState {
+    /// The teach recording in progress.
+    pub drive: Option<TeachDrive>,
+    /// HIP speed towards the cursor, mm/s.
+    pub speed: f64,
+    /// The numeric constraint plane edit: a point and a normal, part frame.
+    pub plane_point: Point,
+    pub plane_normal: Vector,
+    /// The constraint plane the edit fields last showed.
+    seen: Option<ConstraintPlane>,
+    /// The drive already ran this frame (from the cursor).
+    stepped: bool,
+}
+
+impl Default for TeachState {
+    fn default() -> Self {
+        TeachState {
+            drive: None,
+            speed: DEFAULT_HIP_SPEED,
+            plane_point: Point::origin(),
+            plane_normal: Vector::z(),
+            seen: None,
+            stepped: false,
+        }
+    }
+}
+
+impl Editor {
+    /// Whether a mouse teach recording is running.
+    pub fn teaching(&self) -> bool {
+        self.teach.drive.is_some()
+    }
+
+    fn view_dir(&self) -> Vector {
+        -self.camera.eye_direction()
+    }
+
+    /// Begins teaching the selected guiding segment.
+    pub fn begin_teach(&mut self) {
+        if let Some(b) = &self.busy {
+            self.message = format!("busy ({b}): teaching not started");
+            return;
+        }
+        let Some(segment) = self.segment else {
+            self.message = "select a guiding segment to teach".into();
+            return;
+        };
+        let view = self.view_dir();
+        let Some(s) = &mut self.session else { return };
+        match TeachDrive::new(s, segment, &view) {
+            Ok((mut d, log)) => {
+                d.set_speed(self.teach.speed);
+                self.message = format!(
+                    "{}: move the mouse from OP{segment} to OP{} ({})",
+                    log.join("; "),
+                    segment + 1,
+                    if s.scene.constraint.is_some() {
+                        "on the constraint plane"
+                    } else {
+                        "on a plane facing the view; the wheel moves it"
+                    }
+                );
+                self.touch = None;
+                self.hover_tip = None;
+                self.teach.drive = Some(d);
+            }
+            Err(e) => self.message = format!("BeginTeach: {e}"),
+        }
+    }
+
+    /// Ends teaching (a recording that has not reached the other end is dropped) and
+    /// releases the constraint plane.
+    pub fn end_teach(&mut self) {
+        if let Some(b) = &self.busy {
+            self.message = format!("busy ({b}): teaching goes on");
+            return;
+        }
+        let log = self
+            .teach
+            .drive
+            .take()
+            .map(|mut d| d.take_log())
+            .unwrap_or_default();
+        self.action(Action::EndTeach);
+        if !log.is_empty() {
+            self.message = format!("{}; {}", log.join("; "), self.message);
+        }
+    }
+
+    /// The cursor at pixel (x, y) while teaching: aims the HIP and runs this frame's
+    /// ticks. False (nothing done) when not teaching.
+    pub fn teach_hover(&mut self, x: f64, y: f64, width: u32, height: u32) -> bool {
+        if self.teach.drive.is_none() {
+            return false;
+        }
+        let (o, d) = self.camera.ray(x, y, width, height);
+        let view = self.view_dir();
+        if let (Some(drive), Some(s)) = (&mut self.teach.drive, &self.session) {
+            drive.aim(&s.scene, &view, &o, &d);
+        }
+        self.step_teach();
+        true
+    }
+
+    /// The mouse wheel while teaching without a constraint plane: moves the HIP along the
+    /// work plane's normal. False when it should zoom instead.
+    pub fn teach_wheel(&mut self, scroll_points: f64) -> bool {
+        let (Some(drive), Some(s)) = (&mut self.teach.drive, &self.session) else {
+            return false;
+        };
+        let moved = drive.wheel(&s.scene, scroll_points * WHEEL_MM_PER_POINT);
+        if moved {
+            self.step_teach();
+        }
+        moved
+    }
+
+    /// Once a frame: the drive carries on towards its target unless the cursor already
+    /// ran it this frame. Paused while a background job holds the workspace.
+    pub fn advance_teach(&mut self) {
+        // Teaching ended elsewhere (an EndTeach or Undo from a panel, another part opened).
+        let ended = self.busy.is_none()
+            && self
+                .session
+                .as_ref()
+                .is_none_or(|s| !s.workspace.teaching());
+        if ended && self.teach.drive.take().is_some() {
+            self.teach.stepped = false;
+            return;
+        }
+        if !std::mem::take(&mut self.teach.stepped) {
+            self.step_teach();
+            self.teach.stepped = false;
+        }
+    }
+
+    fn step_teach(&mut self) {
+        if self.busy.is_some() {
+            return;
+        }
+        let (Some(drive), Some(s)) = (&mut self.teach.drive, &mut self.session) else {
+            return;
+        };
+        self.teach.stepped = true;
+        drive.set_speed(self.teach.speed);
+        if drive.advance(s) == TeachProgress::Reached {
+            self.end_teach();
+        }
+    }
+
+    /// Sets the constraint plane (point and normal in the part frame).
+    pub fn set_constraint(&mut self, point: Point, normal: Vector) {
+        let Some(s) = &mut self.session else { return };
+        let to_m = s.scene.part_pose;
+        match WorkPlane::new(to_m * point, to_m * normal) {
+            Some(w) => {
+                s.scene.constraint = Some(ConstraintPlane {
+                    origin: w.origin,
+                    normal: w.normal,
+                    gain: CONSTRAINT_GAIN,
+                });
+                self.message = "constraint plane set".into();
+            }
+            None => self.message = "the constraint plane needs a finite point and a normal".into(),
+        }
+    }
+
+    /// The constraint plane through the selected guiding segment, facing the view.
+    pub fn constraint_facing_view(&mut self) {
+        let Some(segment) = self.segment else {
+            self.message = "select a guiding segment for the constraint plane".into();
+            return;
+        };
+        let view = self.view_dir();
+        let Some(s) = &self.session else { return };
+        let k = segment - 1;
+        let (Some(a), Some(b)) = (s.plan.points.get(k), s.plan.points.get(k + 1)) else {
+            return;
+        };
+        let to_m = s.scene.part_pose;
+        match facing_view_point(&(to_m * a.offset_point), &(to_m * b.offset_point), &view) {
+            Some(p) => {
+                let through = s.scene.part_pose_inv * p;
+                self.action(Action::ConstraintPlane { segment, through });
+            }
+            None => {
+                self.message = format!("segment {segment} runs along the view: turn the camera")
+            }
+        }
+    }
+
+    /// The horizontal constraint plane at the selected segment's start height.
+    pub fn constraint_horizontal(&mut self) {
+        let Some(segment) = self.segment else {
+            self.message = "select a guiding segment for the constraint plane".into();
+            return;
+        };
+        let Some(s) = &self.session else { return };
+        let Some(m) = s.plan.points.get(segment - 1) else {
+            return;
+        };
+        let up = s.scene.part_pose_inv * Vector::z();
+        self.set_constraint(m.offset_point, up);
+    }
+
+    /// Keeps the numeric edit fields showing the active constraint plane when it changed
+    /// elsewhere; returns whether one is active.
+    pub fn sync_constraint_fields(&mut self) -> bool {
+        let Some(s) = &self.session else { return false };
+        let c = s.scene.constraint;
+        if c != self.teach.seen {
+            if let Some(c) = &c {
+                self.teach.plane_point = s.scene.part_pose_inv * c.origin;
+                self.teach.plane_normal = s.scene.part_pose_inv * c.normal;
+            }
+            self.teach.seen = c;
+        }
+        c.is_some()
+    }
+
+    /// Draws the teach drive (probe at the proxy, ghost HIP, force, the component in
+    /// invalid collision, the recorded trail) and the constraint plane when active.
+    pub fn teach_overlay(&self, o: &mut Overlay) {
+        let Some(s) = &self.session else { return };
+        if let Some(c) = &s.scene.constraint {
+            let half = (s.scene.part.aabb().extents().norm() * 0.5).max(20.0);
+            // Centred where the HIP is (or the plane's origin), projected onto it.
+            let at = self.teach.drive.as_ref().map_or(c.origin, |d| d.hip());
+            let center = at - c.normal * (at - c.origin).dot(&c.normal);
+            o.constraint = Some(PlaneDraw {
+                center,
+                normal: c.normal,
+                half,
+            });
+        }
+        let Some(d) = &self.teach.drive else { return };
+        o.probe = Some(s.scene.assembly.posed_at(&d.proxy()));
+        if let Some(out) = d.output() {
+            o.invalid = match out.contact {
+                Contact::Invalid { collision, .. } if collision.component != Component::Tip => {
+                    Some(collision.component)
+                }
+                _ => None,
+            };
+            o.ghost_hip = ((out.hip - out.proxy).norm() > 1e-6).then_some(out.hip);
+            o.force = (out.force.norm() > 1e-9).then_some((out.proxy, out.force));
+        }
+        o.trail = d.trail().to_vec();
+    }
+}
