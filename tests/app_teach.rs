@@ -63,7 +63,9 @@ fn front_camera(scene: &HapticScene) -> Camera {
 
 /// The pixel where the camera shows part-frame point `p`.
 fn pixel(cam: &Camera, scene: &HapticScene, p: &Point) -> (f64, f64) {
-    let [x, y, _] = cam.project(&(scene.part_pose * p), VIEW[0], VIEW[1]).unwrap();
+    let [x, y, _] = cam
+        .project(&(scene.part_pose * p), VIEW[0], VIEW[1])
+        .unwrap();
     (x, y)
 }
 
@@ -77,7 +79,9 @@ fn drive_route(d: &mut TeachDrive, s: &mut Session, cam: &Camera, samples: &mut 
             let p = from + (to - from) * (i as f64 / 10.0);
             let (x, y) = pixel(cam, &s.scene, &p);
             let (o, dir) = cam.ray(x, y, VIEW[0], VIEW[1]);
-            let aimed = d.aim(&s.scene, &fwd, &o, &dir).expect("the ray meets the plane");
+            let aimed = d
+                .aim(&s.scene, &fwd, &o, &dir)
+                .expect("the ray meets the plane");
             assert!((s.scene.part_pose_inv * aimed - p).norm() < 1e-6);
             d.advance(s);
             samples.extend_from_slice(d.samples());
@@ -132,12 +136,24 @@ fn mouse_teaching_over_the_step_records_the_leg_like_a_scripted_replay() {
         .map(|x| to_part * x.position)
         .filter(|p| s.scene.part.intersects_ball(p, r - 1e-3).is_some())
         .collect();
-    assert!(inside.len() > 20, "the dip went {} samples deep", inside.len());
-    assert!(d.skipped() >= inside.len(), "{} < {}", d.skipped(), inside.len());
+    assert!(
+        inside.len() > 20,
+        "the dip went {} samples deep",
+        inside.len()
+    );
+    assert!(
+        d.skipped() >= inside.len(),
+        "{} < {}",
+        d.skipped(),
+        inside.len()
+    );
     let raw = d.recording().expect("complete").to_vec();
     assert!(raw.len() + d.skipped() <= samples.len() + 2);
     for p in &raw {
-        assert!(s.scene.part.intersects_ball(p, r - 1e-3).is_none(), "{p:?} recorded inside");
+        assert!(
+            s.scene.part.intersects_ball(p, r - 1e-3).is_none(),
+            "{p:?} recorded inside"
+        );
         // On the constraint plane (machine frame), like every taught point.
         let off = (s.scene.part_pose * p - plane.origin).dot(&plane.normal);
         assert!(off.abs() <= 1e-6, "{p:?} is {off} mm off the plane");
@@ -246,13 +262,16 @@ fn the_editor_teaches_with_the_cursor_and_ends_by_itself_at_the_other_end() {
     ed.segment = Some(1);
     ed.constraint_facing_view();
     let s = ed.session.as_ref().unwrap();
-    let plane = s.scene.constraint.expect("plane through segment 1 facing the view");
+    let plane = s
+        .scene
+        .constraint
+        .expect("plane through segment 1 facing the view");
     // The front view looks along +y: the plane through the segment facing it is y = 30.
     let n = s.scene.part_pose_inv * plane.normal;
     assert!(n.y.abs() > 1.0 - 1e-9, "{n:?}");
     ed.begin_teach();
     assert!(ed.teaching(), "{}", ed.message);
-    let cam = ed.camera.clone();
+    let cam = ed.camera;
     let t0 = Instant::now();
     let mut frame = 0u32;
     let mut from = ed.session.as_ref().unwrap().plan.points[0].offset_point;

@@ -486,7 +486,8 @@ impl Editor {
             return;
         }
         if self.teaching() {
-            self.message = "teaching: move the mouse to the segment's other end, or End teach".into();
+            self.message =
+                "teaching: move the mouse to the segment's other end, or End teach".into();
             return;
         }
         let Some(s) = &mut self.session else { return };

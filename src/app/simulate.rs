@@ -119,10 +119,16 @@ pub struct SimPath {
 impl SimPath {
     /// The run of `plan` in `scene` (tip radius, part pose). Pieces of no length are left
     /// out. Errors for a plan without measuring points or speeds that are not positive.
-    pub fn from_plan(plan: &Plan, scene: &HapticScene, speeds: &SimSpeeds) -> Result<SimPath, String> {
+    pub fn from_plan(
+        plan: &Plan,
+        scene: &HapticScene,
+        speeds: &SimSpeeds,
+    ) -> Result<SimPath, String> {
         for (what, v) in [("travel", speeds.travel), ("touch", speeds.touch)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(format!("the {what} speed must be a positive number of mm/s, not {v}"));
+                return Err(format!(
+                    "the {what} speed must be a positive number of mm/s, not {v}"
+                ));
             }
         }
         let Some(first) = plan.points.first() else {
@@ -262,7 +268,11 @@ impl Crash {
 /// (shrunk by [`APPROACH_END_TOLERANCE`] on approach and retract pieces, where it ends
 /// touching the MP), then the servo's check of the other components.
 pub fn crash_at(scene: &HapticScene, tip: &Point, touching: bool) -> Option<InvalidContact> {
-    let shrink = if touching { APPROACH_END_TOLERANCE } else { 0.0 };
+    let shrink = if touching {
+        APPROACH_END_TOLERANCE
+    } else {
+        0.0
+    };
     let r = (scene.assembly.tip_radius() - shrink).max(0.0);
     let tip_hits = |obstacle| {
         Some(InvalidContact {
@@ -273,7 +283,11 @@ pub fn crash_at(scene: &HapticScene, tip: &Point, touching: bool) -> Option<Inva
     if tip.z - r < scene.table_top_z {
         return tip_hits(Obstacle::Table);
     }
-    if scene.part.intersects_ball(&(scene.part_pose_inv * tip), r).is_some() {
+    if scene
+        .part
+        .intersects_ball(&(scene.part_pose_inv * tip), r)
+        .is_some()
+    {
         return tip_hits(Obstacle::Part);
     }
     invalid_contact(scene, tip)
@@ -324,7 +338,8 @@ impl Simulation {
 
     /// The tip centre now, machine frame.
     pub fn tip(&self) -> Point {
-        self.crash.map_or_else(|| self.path.position_at(self.t), |c| c.at)
+        self.crash
+            .map_or_else(|| self.path.position_at(self.t), |c| c.at)
     }
 
     /// The piece running now.
@@ -373,7 +388,7 @@ impl Simulation {
     /// Advances a playing run by `dt` wall seconds (at most [`MAX_FRAME_STEP`]) times the
     /// speed factor; returns the crash if it stopped at one.
     pub fn advance(&mut self, dt: f64, scene: &HapticScene) -> Option<&Crash> {
-        if !self.playing || !(dt.is_finite() && dt > 0.0) {
+        if !(self.playing && dt.is_finite() && dt > 0.0) {
             return None;
         }
         let to = self.t + dt.min(MAX_FRAME_STEP) * self.factor;

@@ -50,7 +50,11 @@ impl WorkPlane {
     /// direction.
     pub fn new(origin: Point, normal: Vector) -> Option<WorkPlane> {
         let n = normal.try_normalize(1e-12)?;
-        origin.coords.iter().all(|c| c.is_finite()).then_some(WorkPlane { origin, normal: n })
+        origin
+            .coords
+            .iter()
+            .all(|c| c.is_finite())
+            .then_some(WorkPlane { origin, normal: n })
     }
 
     /// Where the ray `origin + t·dir` (t > 0) meets the plane; `None` when it runs along
@@ -135,7 +139,6 @@ impl TeachDrive {
             trail: Vec::new(),
             log: Vec::new(),
         };
-        drive.samples.clear();
         drive.tick(session, start, Vector::zeros());
         Ok((drive, log))
     }
@@ -286,7 +289,9 @@ impl TeachDrive {
         if self.progress == TeachProgress::Reached {
             return 0;
         }
-        ((self.target - self.hip).norm() / (self.speed * TICK_S) - 1e-9).ceil().max(0.0) as usize
+        ((self.target - self.hip).norm() / (self.speed * TICK_S) - 1e-9)
+            .ceil()
+            .max(0.0) as usize
     }
 
     /// The HIP of the last sample, machine frame.
@@ -413,6 +418,7 @@ impl Editor {
                 self.touch = None;
                 self.hover_tip = None;
                 self.teach.drive = Some(d);
+                self.sim_stop();
             }
             Err(e) => self.message = format!("BeginTeach: {e}"),
         }
@@ -431,9 +437,18 @@ impl Editor {
             .take()
             .map(|mut d| d.take_log())
             .unwrap_or_default();
+        let released = self
+            .session
+            .as_ref()
+            .is_some_and(|s| s.scene.constraint.is_some());
         self.action(Action::EndTeach);
         if !log.is_empty() {
-            self.message = format!("{}; {}", log.join("; "), self.message);
+            let end = if released {
+                "; the constraint plane is released"
+            } else {
+                ""
+            };
+            self.message = format!("{}{end}", log.join("; "));
         }
     }
 

@@ -472,7 +472,11 @@ mod tests {
         assert!(((tick[0].1 - tick[0].0).normalize() - n).norm() < 1e-12);
         let mut o = Overlay::new(Isometry::identity(), 100.0);
         o.constraint = Some(d);
-        o.trail = vec![Point::origin(), Point::new(1.0, 0.0, 0.0), Point::new(1.0, 1.0, 0.0)];
+        o.trail = vec![
+            Point::origin(),
+            Point::new(1.0, 0.0, 0.0),
+            Point::new(1.0, 1.0, 0.0),
+        ];
         o.touched = vec![Point::new(5.0, 5.0, 5.0)];
         let (mut s, mut x, mut l) = (Solids::default(), Solids::default(), Lines::default());
         o.build(&mut s, &mut x, &mut l);

@@ -126,8 +126,16 @@ pub fn teach_section(ui: &mut Ui, ed: &mut Editor) {
             action = Some(Action::ClearConstraint);
         }
     });
-    let mut p = [ed.teach.plane_point.x, ed.teach.plane_point.y, ed.teach.plane_point.z];
-    let mut n = [ed.teach.plane_normal.x, ed.teach.plane_normal.y, ed.teach.plane_normal.z];
+    let mut p = [
+        ed.teach.plane_point.x,
+        ed.teach.plane_point.y,
+        ed.teach.plane_point.z,
+    ];
+    let mut n = [
+        ed.teach.plane_normal.x,
+        ed.teach.plane_normal.y,
+        ed.teach.plane_normal.z,
+    ];
     xyz(ui, "point", &mut p);
     xyz(ui, "normal", &mut n);
     ed.teach.plane_point = Point::new(p[0], p[1], p[2]);

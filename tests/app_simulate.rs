@@ -1,0 +1,232 @@
+//! The simulated CMM run of the bundled demo session (six points on the step block): the
+//! run visits what the DMIS program visits, in its order, at the piece speeds; with the
+//! straight links it crashes where the swept path check says the first collision is; after
+//! the automatic bypass it runs to the end. And the editor plays it frame by frame.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use hvcmm::app::editor::Editor;
+use hvcmm::app::session::sample_part_path;
+use hvcmm::app::simulate::{crash_at, PieceKind, SimPath, SimSpeeds, Simulation};
+use hvcmm::haptics::HapticScene;
+use hvcmm::math::{Point, Vector};
+use hvcmm::path::plan_check::check_plan;
+use hvcmm::plan::{Plan, SegmentRef};
+use hvcmm::render::first_collision;
+use hvcmm::replay::runner::{prepare, replay};
+use hvcmm::replay::Script;
+
+fn demo() -> (Plan, HapticScene) {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/demo_session.ron");
+    let script = Script::load(&path).unwrap();
+    let (plan, _, report) = replay(&script, &path).unwrap();
+    assert_eq!(report.captured, 6, "{report:?}");
+    let scene = prepare(&script, &path).unwrap().scene;
+    (plan, scene)
+}
+
+/// The tip-centre positions the DMIS program visits (part frame): every GOTO, and for each
+/// PTMEAS the touch (MP + r·n) and the retract back to the position before it.
+fn program_positions(program: &str, r: f64) -> Vec<Point> {
+    let nums = |s: &str| -> Vec<f64> { s.split(',').map(|x| x.trim().parse().unwrap()).collect() };
+    let mut out: Vec<Point> = Vec::new();
+    for line in program.lines() {
+        if let Some(rest) = line.strip_prefix("GOTO/") {
+            let v = nums(rest);
+            out.push(Point::new(v[0], v[1], v[2]));
+        } else if let Some(rest) = line.strip_prefix("PTMEAS/CART,") {
+            let v = nums(rest);
+            let before = *out.last().expect("a GOTO first");
+            let n = Vector::new(v[3], v[4], v[5]).normalize();
+            out.push(Point::new(v[0], v[1], v[2]) + n * r);
+            out.push(before);
+        }
+    }
+    out
+}
+
+#[test]
+fn the_run_follows_the_program_at_the_piece_speeds_and_passes_every_touch() {
+    let (plan, scene) = demo();
+    assert!(
+        plan.problems().is_empty(),
+        "the demo ends bypassed and clear"
+    );
+    let speeds = SimSpeeds {
+        travel: 40.0,
+        touch: 4.0,
+    };
+    let path = SimPath::from_plan(&plan, &scene, &speeds).unwrap();
+    let pose = scene.part_pose;
+    let r = scene.assembly.tip_radius();
+    assert!((path.position_at(0.0) - pose * plan.points[0].offset_point).norm() < 1e-12);
+    // Every touch position is passed exactly, in order.
+    for (k, mp) in plan.points.iter().enumerate() {
+        let t = path.touch_time(k).unwrap();
+        let want = pose * (mp.point + mp.normal * r);
+        assert!((path.position_at(t) - want).norm() < 1e-9, "MP{}", k + 1);
+        assert_eq!(path.touches_by(t), k + 1);
+        assert_eq!(path.touches_by(t - 1e-6), k);
+    }
+    // The vertices are the program's positions, in its order (four decimals).
+    let program = hvcmm::dmis::write_program(&plan);
+    let visits = program_positions(&program, r);
+    let mut vertices = vec![path.position_at(0.0)];
+    vertices.extend(path.pieces().iter().map(|p| p.to));
+    assert_eq!(vertices.len(), visits.len());
+    for (v, p) in vertices.iter().zip(&visits) {
+        assert!(
+            (scene.part_pose_inv * v - p).norm() < 1e-4,
+            "{v:?} vs {p:?}"
+        );
+    }
+    // Duration: legs at the travel speed, approach and retract at the touch speed.
+    let mut want = 0.0;
+    for (k, mp) in plan.points.iter().enumerate() {
+        want += 2.0 * (mp.offset_point - (mp.point + mp.normal * r)).norm() / speeds.touch;
+        let leg = plan.leg_points(k);
+        want += leg.windows(2).map(|w| (w[1] - w[0]).norm()).sum::<f64>() / speeds.travel;
+    }
+    assert!(
+        (path.duration() - want).abs() < 1e-9 * want,
+        "{} vs {want}",
+        path.duration()
+    );
+    for p in path.pieces() {
+        let v = if p.kind.is_touch() {
+            speeds.touch
+        } else {
+            speeds.travel
+        };
+        assert_eq!(p.speed, v);
+        let mid = p.start + p.duration * 0.5;
+        let measured =
+            (path.position_at(mid) - path.position_at(p.start)).norm() / (p.duration * 0.5);
+        assert!((measured - v).abs() < 1e-6 * v, "{:?}: {measured}", p.kind);
+    }
+    assert!(SimPath::from_plan(
+        &plan,
+        &scene,
+        &SimSpeeds {
+            travel: 0.0,
+            touch: 1.0
+        }
+    )
+    .is_err());
+
+    // The bypassed, checked path runs to the end without a crash.
+    let mut sim = Simulation::new(path.clone());
+    assert_eq!(sim.run_to_end(&scene), None);
+    assert!(sim.finished());
+    assert_eq!(sim.touched(), plan.points.len());
+    assert_eq!(sim.progress(), 1.0);
+    assert!((sim.tip() - path.position_at(path.duration())).norm() < 1e-12);
+}
+
+#[test]
+fn straight_links_crash_where_the_swept_check_finds_the_first_collision() {
+    let (mut plan, scene) = demo();
+    plan.link();
+    let summary = check_plan(&scene, &mut plan);
+    assert!(summary.colliding > 0);
+    let first = first_collision(&plan).unwrap();
+    let seg = plan
+        .segments()
+        .into_iter()
+        .find(|&s| plan.status(s).is_colliding())
+        .unwrap();
+    let path = SimPath::from_plan(&plan, &scene, &SimSpeeds::default()).unwrap();
+    let mut sim = Simulation::new(path.clone());
+    let crash = sim.run_to_end(&scene).expect("the straight link crashes");
+    match seg {
+        SegmentRef::Guiding(k) => assert_eq!(crash.piece, PieceKind::Leg(k)),
+        SegmentRef::Approach(k) => assert_eq!(crash.piece, PieceKind::Approach(k)),
+    }
+    assert_eq!(crash.component, first.component, "{}", crash.describe());
+    assert_eq!(crash.obstacle, first.obstacle);
+    assert!(
+        (crash.at_part - first.point).norm() < 0.01,
+        "{} vs {:?}",
+        crash.describe(),
+        first.point
+    );
+    // The run stopped there: clear just before, in contact at the crash.
+    assert!(!sim.is_playing() && !sim.finished());
+    assert!(sim.time() < path.duration());
+    assert!((sim.tip() - crash.at).norm() < 1e-12);
+    let before = path.position_at(crash.t - 1e-3);
+    assert!(crash_at(&scene, &before, false).is_none());
+    assert!(crash_at(&scene, &crash.at, false).is_some());
+    let text = crash.describe();
+    assert!(
+        text.contains(&format!("segment {}", seg.number())),
+        "{text}"
+    );
+    assert!(text.contains(crash.component.name()), "{text}");
+
+    // Played frame by frame at 20x it stops at the same place.
+    let mut frames = Simulation::new(path);
+    frames.set_factor(20.0);
+    frames.play();
+    let mut n = 0;
+    while frames.is_playing() {
+        frames.advance(1.0 / 60.0, &scene);
+        n += 1;
+        assert!(n < 100_000);
+    }
+    let c = frames.crash().expect("crashed");
+    assert!((c.at - crash.at).norm() < 1e-3, "{c:?} vs {crash:?}");
+    assert_eq!(c.component, crash.component);
+}
+
+#[test]
+fn the_editor_plays_pauses_and_stops_the_run_and_draws_the_crash() {
+    let (mut plan, _) = demo();
+    plan.link();
+    let mut ed = Editor::new();
+    ed.autosave_config.untitled = None;
+    ed.open_now(&sample_part_path()).unwrap();
+    // The demo plan's part path is relative to the assets folder.
+    plan.part.path = sample_part_path().display().to_string();
+    ed.session.as_mut().unwrap().plan = plan;
+    ed.sim.factor = 20.0;
+    ed.sim_play();
+    assert!(
+        ed.sim.run.as_ref().is_some_and(|r| r.is_playing()),
+        "{}",
+        ed.message
+    );
+    let t0 = Instant::now();
+    ed.tick(t0);
+    ed.tick(t0 + Duration::from_millis(50));
+    let t_paused = ed.sim.run.as_ref().unwrap().time();
+    assert!((t_paused - 1.0).abs() < 1e-9, "50 ms at 20x: {t_paused}");
+    ed.sim_pause();
+    ed.tick(t0 + Duration::from_millis(500));
+    assert_eq!(ed.sim.run.as_ref().unwrap().time(), t_paused);
+    ed.sim_play();
+    let mut frame = 0;
+    while ed.sim.run.as_ref().unwrap().is_playing() {
+        frame += 1;
+        ed.tick(t0 + Duration::from_millis(500 + 16 * frame));
+        assert!(frame < 100_000);
+    }
+    assert!(ed.message.starts_with("crash on"), "{}", ed.message);
+    let run = ed.sim.run.as_ref().unwrap();
+    let crash = *run.crash().unwrap();
+    let o = ed.overlay();
+    assert_eq!(o.invalid, Some(crash.component));
+    let tip = o
+        .probe
+        .unwrap()
+        .components()
+        .iter()
+        .find(|c| c.component == hvcmm::machine::Component::Tip)
+        .map(|c| Point::from(c.pose.translation.vector))
+        .unwrap();
+    assert!((tip - crash.at).norm() < 1e-9);
+    assert_eq!(o.touched.len(), run.touched());
+    ed.sim_stop();
+    assert!(ed.sim.run.is_none() && ed.overlay().touched.is_empty());
+}
