@@ -20,9 +20,10 @@ use crate::path::Action;
 use crate::plan::capture::ClickOutcome;
 use crate::plan::Plan;
 use crate::project::autosave::Recovered;
-use crate::render::part_mesh::PartMeshData;
+use crate::render::part_mesh::{PartMeshData, PartMeshJob, DEFAULT_CREASE_DEG};
 use crate::render::shot::machine_aabb;
 use crate::render::{Camera, ClearanceDraw, Overlay, Shading, ViewPreset};
+use crate::ui::file_dialog::{FileDialog, RecentFolders};
 
 /// A finished background job.
 enum Done {
@@ -94,6 +95,12 @@ pub struct Editor {
     pub recovery_offer: Option<Recovered>,
     /// The folder the Part panel's file list shows.
     pub browse_dir: PathBuf,
+    /// The open file dialog, if any, and the folders chosen in it lately.
+    pub file_dialog: Option<FileDialog>,
+    pub recent_folders: RecentFolders,
+    /// Smooth shading's crease angle, degrees, and the part data being rebuilt for it.
+    pub crease_deg: f64,
+    pub remesh: Option<PartMeshJob>,
     /// Centres of the named buttons drawn this frame, egui points (for `--report-ui`).
     pub widgets: BTreeMap<String, [f32; 2]>,
     /// Bumped at every plan edit; stale check results are dropped.
@@ -132,6 +139,10 @@ impl Editor {
             autosave: None,
             recovery_offer: None,
             browse_dir: PathBuf::from("."),
+            file_dialog: None,
+            recent_folders: RecentFolders::default(),
+            crease_deg: DEFAULT_CREASE_DEG,
+            remesh: None,
             widgets: BTreeMap::new(),
             generation: 0,
             tx,
@@ -146,13 +157,14 @@ impl Editor {
         }
         let path = path.to_path_buf();
         let units = self.units;
+        let crease = self.crease_deg;
         let tx = self.tx.clone();
         self.busy = Some(format!("opening {}", path.display()));
         std::thread::spawn(move || {
             let opened = open_session(&path, units);
             let result = opened
                 .map(|s| {
-                    let data = PartMeshData::from_mesh(s.scene.part.mesh());
+                    let data = PartMeshData::with_crease(s.scene.part.mesh(), crease);
                     Box::new((s, data))
                 })
                 .map_err(|e| format!("{e:#}"));
@@ -163,7 +175,7 @@ impl Editor {
     /// Opens synchronously (for tests and the first frame's fallback).
     pub fn open_now(&mut self, path: &Path) -> anyhow::Result<()> {
         let s = open_session(path, self.units)?;
-        let data = PartMeshData::from_mesh(s.scene.part.mesh());
+        let data = PartMeshData::with_crease(s.scene.part.mesh(), self.crease_deg);
         self.install(path, s, data);
         Ok(())
     }
@@ -200,6 +212,7 @@ impl Editor {
         self.path_point = None;
         self.selected_mp = None;
         self.session = Some(s);
+        self.remesh = None;
         self.pending_part = Some(data);
         self.fit_pending = true;
         self.generation += 1;
@@ -371,8 +384,9 @@ impl Editor {
             match Session::with_plan(rec.plan.clone(), &anchor) {
                 Ok(mut n) => {
                     n.plan_path = s.plan_path.clone();
-                    let data = PartMeshData::from_mesh(n.scene.part.mesh());
+                    let data = PartMeshData::with_crease(n.scene.part.mesh(), self.crease_deg);
                     *s = n;
+                    self.remesh = None;
                     self.pending_part = Some(data);
                     self.fit_pending = true;
                 }
@@ -437,11 +451,11 @@ impl Editor {
         self.clamp_selection();
     }
 
-    /// Fits the camera to the part for a `width × height` view.
+    /// Fits the camera to the part in its framed rectangle (the central viewport the UI
+    /// set in `camera.viewport`) of a `width × height` view.
     pub fn fit(&mut self, width: u32, height: u32) {
         if let Some(s) = &self.session {
-            self.camera
-                .fit(&machine_aabb(&s.scene), width as f64 / height.max(1) as f64);
+            self.camera.fit_frame(&machine_aabb(&s.scene), width, height);
         }
     }
 

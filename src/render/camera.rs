@@ -3,6 +3,11 @@
 //! The same matrices serve drawing ([`Camera::view_proj`]), projecting points to pixels
 //! ([`Camera::project`]) and casting picking rays from pixels ([`Camera::ray`]), so a test
 //! can compute where anything lands on screen and a click can find what is under it.
+//!
+//! The picture can be framed in a part of the target ([`Camera::viewport`]: the window's
+//! central panel, beside the side panel and between the bars): the projection is then
+//! centred on that rectangle and scaled to it (an off-centre frustum), the scene still
+//! covers the whole target, and fitting, panning, projecting and picking all use it.
 
 use crate::geometry::mesh::Aabb;
 use crate::math::{Point, Vector};
@@ -65,6 +70,50 @@ impl std::str::FromStr for ViewPreset {
     }
 }
 
+/// A rectangle of the target, in pixels from its top-left corner (x right, y down).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ViewRect {
+    pub x: f64,
+    pub y: f64,
+    pub width: f64,
+    pub height: f64,
+}
+
+impl ViewRect {
+    /// The whole `width × height` target.
+    pub fn full(width: u32, height: u32) -> ViewRect {
+        ViewRect {
+            x: 0.0,
+            y: 0.0,
+            width: width.max(1) as f64,
+            height: height.max(1) as f64,
+        }
+    }
+
+    /// Width / height.
+    pub fn aspect(&self) -> f64 {
+        self.width / self.height
+    }
+
+    /// The centre pixel.
+    pub fn center(&self) -> [f64; 2] {
+        [self.x + self.width * 0.5, self.y + self.height * 0.5]
+    }
+
+    /// Whether pixel (x, y) lies inside (edges included).
+    pub fn contains(&self, x: f64, y: f64) -> bool {
+        x >= self.x && x <= self.x + self.width && y >= self.y && y <= self.y + self.height
+    }
+
+    fn usable(&self) -> bool {
+        [self.x, self.y, self.width, self.height]
+            .iter()
+            .all(|v| v.is_finite())
+            && self.width >= 1.0
+            && self.height >= 1.0
+    }
+}
+
 /// A perspective orbit camera in the machine frame (mm).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
@@ -76,8 +125,11 @@ pub struct Camera {
     pub yaw: f64,
     /// Elevation of the eye, radians, within ±(π/2 − 0.001).
     pub pitch: f64,
-    /// Vertical field of view, radians.
+    /// Vertical field of view, radians (of the framed rectangle).
     pub fov_y: f64,
+    /// Where in the target the picture is framed (pixels); `None` or an empty rectangle:
+    /// the whole target.
+    pub viewport: Option<ViewRect>,
 }
 
 impl Default for Camera {
@@ -88,6 +140,7 @@ impl Default for Camera {
             yaw: 0.0,
             pitch: 0.0,
             fov_y: 35f64.to_radians(),
+            viewport: None,
         };
         c.set_preset(ViewPreset::Iso);
         c
@@ -125,6 +178,21 @@ impl Camera {
         self.distance = radius / half.sin() * 1.05;
     }
 
+    /// Fits `bb` into the framed rectangle of a `width × height` target (see
+    /// [`Camera::frame`]), centred there.
+    pub fn fit_frame(&mut self, bb: &Aabb, width: u32, height: u32) {
+        let aspect = self.frame(width, height).aspect();
+        self.fit(bb, aspect);
+    }
+
+    /// The rectangle the picture is framed in: [`Camera::viewport`] when it is usable,
+    /// else the whole target.
+    pub fn frame(&self, width: u32, height: u32) -> ViewRect {
+        self.viewport
+            .filter(ViewRect::usable)
+            .unwrap_or_else(|| ViewRect::full(width, height))
+    }
+
     /// Turns the eye about the target by pixel motion (drag with the left button).
     pub fn orbit(&mut self, dx: f64, dy: f64) {
         self.yaw -= dx * 0.008;
@@ -132,7 +200,7 @@ impl Camera {
     }
 
     /// Moves the target in the view plane so the scene follows the mouse by (dx, dy) pixels
-    /// in a view `height` pixels tall.
+    /// in a framed rectangle `height` pixels tall ([`Camera::frame`]'s height).
     pub fn pan(&mut self, dx: f64, dy: f64, height: f64) {
         let (right, up) = self.basis();
         let mm_per_px = 2.0 * self.distance * (self.fov_y * 0.5).tan() / height.max(1.0);
@@ -189,9 +257,23 @@ impl Camera {
         m
     }
 
-    /// World → clip for a `width × height` pixel view.
+    /// World → clip for a `width × height` pixel target, the picture framed in
+    /// [`Camera::frame`]: the centred projection of the framed rectangle, then scaled and
+    /// moved from that rectangle's clip space to the target's.
     pub fn view_proj(&self, width: u32, height: u32) -> Matrix4<f64> {
-        self.projection(width as f64 / height.max(1) as f64) * self.view()
+        let r = self.frame(width, height);
+        let (w, h) = (width.max(1) as f64, height.max(1) as f64);
+        let (sx, sy) = (r.width / w, r.height / h);
+        let tx = (2.0 * r.x + r.width) / w - 1.0;
+        let ty = 1.0 - (2.0 * r.y + r.height) / h;
+        #[rustfmt::skip]
+        let to_target = Matrix4::new(
+            sx,  0.0, 0.0, tx,
+            0.0, sy,  0.0, ty,
+            0.0, 0.0, 1.0, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+        );
+        to_target * self.projection(r.aspect()) * self.view()
     }
 
     /// Where `p` lands, in pixels from the top-left corner (x right, y down), with its
@@ -209,14 +291,16 @@ impl Camera {
         ])
     }
 
-    /// The picking ray through pixel (px, py): its origin (the eye) and unit direction.
+    /// The picking ray through pixel (px, py) of a `width × height` target: its origin
+    /// (the eye) and unit direction.
     pub fn ray(&self, px: f64, py: f64, width: u32, height: u32) -> (Point, Vector) {
         let (right, up) = self.basis();
         let back = self.eye_direction();
         let t = (self.fov_y * 0.5).tan();
-        let aspect = width as f64 / height.max(1) as f64;
-        let nx = (px / width.max(1) as f64) * 2.0 - 1.0;
-        let ny = 1.0 - (py / height.max(1) as f64) * 2.0;
+        let r = self.frame(width, height);
+        let aspect = r.aspect();
+        let nx = ((px - r.x) / r.width) * 2.0 - 1.0;
+        let ny = 1.0 - ((py - r.y) / r.height) * 2.0;
         let d = right * (nx * t * aspect) + up * (ny * t) - back;
         (self.eye(), d.normalize())
     }
@@ -302,5 +386,98 @@ mod tests {
         assert!((cam.distance - d * 0.5).abs() < 1e-9);
         cam.zoom(f64::NAN);
         assert!((cam.distance - d * 0.5).abs() < 1e-9);
+    }
+
+    fn corners(bb: &Aabb) -> impl Iterator<Item = Point> + '_ {
+        (0..8).map(|i| {
+            Point::new(
+                if i & 1 == 0 { bb.min.x } else { bb.max.x },
+                if i & 2 == 0 { bb.min.y } else { bb.max.y },
+                if i & 4 == 0 { bb.min.z } else { bb.max.z },
+            )
+        })
+    }
+
+    #[test]
+    fn fit_in_the_central_rect_beside_a_side_panel_keeps_the_part_inside_it_and_centred() {
+        let (w, h) = (1400u32, 1000u32);
+        // A 360 px side panel, a 30 px toolbar and a 24 px status bar.
+        let central = ViewRect {
+            x: 360.0,
+            y: 30.0,
+            width: 1040.0,
+            height: 946.0,
+        };
+        for bb in [
+            Aabb {
+                min: Point::new(-50.0, 20.0, 0.0),
+                max: Point::new(150.0, 60.0, 40.0),
+            },
+            Aabb {
+                min: Point::new(0.0, 0.0, 0.0),
+                max: Point::new(10.0, 400.0, 30.0),
+            },
+        ] {
+            for preset in ViewPreset::ALL {
+                let mut cam = Camera {
+                    viewport: Some(central),
+                    ..Camera::default()
+                };
+                cam.set_preset(preset);
+                cam.fit_frame(&bb, w, h);
+                let c = cam.project(&bb.center(), w, h).unwrap();
+                let [cx, cy] = central.center();
+                assert!((c[0] - cx).abs() < 1e-6 && (c[1] - cy).abs() < 1e-6, "{c:?}");
+                let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+                for p in corners(&bb) {
+                    let s = cam.project(&p, w, h).unwrap();
+                    for k in 0..2 {
+                        lo[k] = lo[k].min(s[k]);
+                        hi[k] = hi[k].max(s[k]);
+                    }
+                    // Picking agrees with drawing in the framed rectangle.
+                    let (o, d) = cam.ray(s[0], s[1], w, h);
+                    let to = p - o;
+                    assert!((to - d * to.dot(&d)).norm() < 1e-6);
+                }
+                assert!(
+                    central.contains(lo[0], lo[1]) && central.contains(hi[0], hi[1]),
+                    "{preset:?}: box spans {lo:?}..{hi:?}, central rect {central:?}"
+                );
+                // Fitted to the whole window instead, the same box reaches under the panel
+                // for at least one of the boxes: checked below on the long one.
+                let mut whole = cam;
+                whole.viewport = None;
+                whole.fit_frame(&bb, w, h);
+                let s = whole.project(&bb.center(), w, h).unwrap();
+                assert!((s[0] - 700.0).abs() < 1e-6);
+            }
+        }
+        let long = Aabb {
+            min: Point::new(0.0, 0.0, 0.0),
+            max: Point::new(400.0, 10.0, 10.0),
+        };
+        let mut cam = Camera::default();
+        cam.set_preset(ViewPreset::Front);
+        cam.fit_frame(&long, w, h);
+        let left = cam.project(&Point::new(0.0, 5.0, 5.0), w, h).unwrap();
+        assert!(left[0] < central.x, "the whole-window fit puts the part's end under the panel");
+        // Panning by the framed rectangle's height moves the scene with the mouse there.
+        let mut cam = Camera {
+            viewport: Some(central),
+            ..Camera::default()
+        };
+        cam.fit_frame(&long, w, h);
+        let before = cam.project(&long.center(), w, h).unwrap();
+        cam.pan(30.0, 12.0, cam.frame(w, h).height);
+        let after = cam.project(&long.center(), w, h).unwrap();
+        assert!((after[0] - before[0] - 30.0).abs() < 1e-6);
+        assert!((after[1] - before[1] - 12.0).abs() < 1e-6);
+        // An unusable rectangle falls back to the whole target.
+        cam.viewport = Some(ViewRect {
+            width: 0.0,
+            ..central
+        });
+        assert_eq!(cam.frame(w, h), ViewRect::full(w, h));
     }
 }

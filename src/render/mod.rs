@@ -12,7 +12,7 @@ pub mod part_mesh;
 pub mod shot;
 pub mod tessellate;
 
-pub use camera::{Camera, ViewPreset};
+pub use camera::{Camera, ViewPreset, ViewRect};
 pub use gpu::{SceneRenderer, Shading};
 pub use offscreen::{render_image, Gpu, Image, RenderError};
 pub use overlay::{

@@ -1,20 +1,20 @@
 //! The egui panels of the window: a side panel (part, probe, plan, path, files), a status
-//! bar, and the 3D viewport's mouse handling (orbit, pan, zoom, click to capture) with the
-//! MP sequence labels painted over the scene.
+//! bar, the file dialog, and the 3D viewport's mouse handling (orbit, pan, zoom, click to
+//! capture) with the MP sequence labels painted over the scene. The viewport's rectangle
+//! (the central panel) frames the camera's picture ([`Camera::viewport`]).
 
+pub mod file_dialog;
 pub mod panels;
 pub mod path_panel;
 pub mod toolbar;
 
 use egui::{Panel, PointerButton, Sense, Ui};
 
-use std::path::PathBuf;
-
 use egui::{Key, Modifiers};
 
 use crate::app::editor::Editor;
 use crate::path::Action;
-use crate::render::Camera;
+use crate::render::{Camera, ViewRect};
 
 /// What the status bar shows besides the editor's own state.
 #[derive(Clone, Debug, Default)]
@@ -53,9 +53,6 @@ pub fn draw(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32, status: &Sta
                 egui::CollapsingHeader::new("Part")
                     .default_open(true)
                     .show(ui, |ui| panels::part_panel(ui, ed, view));
-                egui::CollapsingHeader::new("Files on disk")
-                    .default_open(true)
-                    .show(ui, |ui| toolbar::file_list(ui, ed));
                 egui::CollapsingHeader::new("Probe")
                     .default_open(true)
                     .show(ui, |ui| panels::probe_panel(ui, ed));
@@ -72,13 +69,15 @@ pub fn draw(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32, status: &Sta
         });
     egui::CentralPanel::no_frame().show(ui, |ui| viewport(ui, ed, view, ppp));
     recovery_dialog(ui, ed);
+    file_dialog::show(ui, ed);
     shortcuts(ui, ed);
 }
 
 /// Ctrl+Z undo, Ctrl+Shift+Z redo, Ctrl+S save, Ctrl+O open, Delete: the selected path
-/// point, else the selected MP. Not while a text field has the keyboard.
+/// point, else the selected MP. Not while a text field has the keyboard or the file dialog
+/// is open.
 fn shortcuts(ui: &Ui, ed: &mut Editor) {
-    if ui.ctx().egui_wants_keyboard_input() {
+    if ui.ctx().egui_wants_keyboard_input() || ed.file_dialog.is_some() {
         return;
     }
     let cmd_shift = Modifiers::COMMAND | Modifiers::SHIFT;
@@ -97,12 +96,10 @@ fn shortcuts(ui: &Ui, ed: &mut Editor) {
         ed.action(Action::Undo);
     }
     if save {
-        let path = PathBuf::from(ed.save_field.trim());
-        ed.save(&path);
+        file_dialog::save(ed);
     }
-    if open {
-        let path = PathBuf::from(ed.open_field.trim());
-        ed.open_in_background(&path);
+    if open && ed.busy.is_none() {
+        file_dialog::open_dialog(ed, file_dialog::DialogMode::Open);
     }
     if delete {
         if let Some((segment, index)) = ed.path_point {
@@ -142,9 +139,23 @@ fn recovery_dialog(ui: &Ui, ed: &mut Editor) {
     }
 }
 
-/// The 3D view's input and labels (the scene itself is drawn under the UI by the renderer).
+/// The 3D view's input and labels (the scene itself is drawn under the UI by the
+/// renderer). Its rectangle, in physical pixels, frames the camera's picture; its corners
+/// are reported as `viewport:min` and `viewport:max`.
 fn viewport(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32) {
     let rect = ui.max_rect();
+    let s = ppp as f64;
+    ed.camera.viewport = Some(ViewRect {
+        x: rect.min.x as f64 * s,
+        y: rect.min.y as f64 * s,
+        width: rect.width() as f64 * s,
+        height: rect.height() as f64 * s,
+    });
+    ed.widgets
+        .insert("viewport:min".into(), [rect.min.x, rect.min.y]);
+    ed.widgets
+        .insert("viewport:max".into(), [rect.max.x, rect.max.y]);
+    let frame_height = ed.camera.frame(view[0], view[1]).height;
     let resp = ui.allocate_rect(rect, Sense::click_and_drag());
     let px = |p: egui::Pos2| (p.x as f64 * ppp as f64, p.y as f64 * ppp as f64);
     let d = resp.drag_delta();
@@ -152,7 +163,7 @@ fn viewport(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32) {
     if resp.dragged_by(PointerButton::Primary) {
         ed.camera.orbit(dx, dy);
     } else if resp.dragged_by(PointerButton::Secondary) || resp.dragged_by(PointerButton::Middle) {
-        ed.camera.pan(dx, dy, view[1] as f64);
+        ed.camera.pan(dx, dy, frame_height);
     }
     if resp.hovered() {
         let scroll = ui.input(|i| i.smooth_scroll_delta.y) as f64;

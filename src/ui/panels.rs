@@ -1,7 +1,5 @@
 //! The side panel's sections: part, probe, plan table, path, files.
 
-use std::path::PathBuf;
-
 use egui::Ui;
 
 use crate::app::editor::Editor;
@@ -10,15 +8,24 @@ use crate::machine::head::{A_RANGE_DEG, B_RANGE_DEG, INDEX_STEP_DEG};
 use crate::machine::{Catalog, HeadAngles};
 use crate::path::Action;
 use crate::plan::label;
+use crate::render::part_mesh::PartMeshJob;
 use crate::render::{SegmentStatus, Shading, ViewPreset};
+use crate::ui::file_dialog::{self, DialogMode};
 
-/// Part: open, units, pose, shading.
+/// Part: open (the file dialog), units, pose, shading, crease angle, views.
 pub fn part_panel(ui: &mut Ui, ed: &mut Editor, view: [u32; 2]) {
+    if let Some(s) = &ed.session {
+        ui.label(format!("part {}", s.plan.part.path));
+    }
     ui.horizontal(|ui| {
-        ui.label("file");
-        ui.text_edit_singleline(&mut ed.open_field);
-    });
-    ui.horizontal(|ui| {
+        let busy = ed.busy.is_some();
+        if ui
+            .add_enabled(!busy, egui::Button::new("Open part or plan…"))
+            .clicked()
+        {
+            file_dialog::open_dialog(ed, DialogMode::Open);
+        }
+        ui.label("units of parts opened");
         egui::ComboBox::from_id_salt("units")
             .selected_text(ed.units.to_string())
             .show_ui(ui, |ui| {
@@ -26,15 +33,8 @@ pub fn part_panel(ui: &mut Ui, ed: &mut Editor, view: [u32; 2]) {
                     ui.selectable_value(&mut ed.units, u, u.to_string());
                 }
             });
-        let busy = ed.busy.is_some();
-        if ui
-            .add_enabled(!busy, egui::Button::new("Open part or plan"))
-            .clicked()
-        {
-            let path = PathBuf::from(ed.open_field.trim());
-            ed.open_in_background(&path);
-        }
     });
+    shading_row(ui, ed);
     let Some(s) = &mut ed.session else { return };
     ui.label(format!(
         "{} triangles, {} warnings",
@@ -71,8 +71,6 @@ pub fn part_panel(ui: &mut Ui, ed: &mut Editor, view: [u32; 2]) {
         ed.plan_edited();
     }
     ui.horizontal(|ui| {
-        ui.selectable_value(&mut ed.shading, Shading::Smooth, "smooth");
-        ui.selectable_value(&mut ed.shading, Shading::Flat, "flat");
         for p in ViewPreset::ALL {
             if ui.button(p.name()).clicked() {
                 ed.view(p, view[0], view[1]);
@@ -80,6 +78,37 @@ pub fn part_panel(ui: &mut Ui, ed: &mut Editor, view: [u32; 2]) {
         }
         if ui.button("fit").clicked() {
             ed.fit(view[0], view[1]);
+        }
+    });
+}
+
+/// Smooth or flat shading, and the crease angle of smooth shading: edges sharper than it
+/// stay sharp. A changed angle rebuilds the part's GPU data on a worker thread.
+fn shading_row(ui: &mut Ui, ed: &mut Editor) {
+    if let Some(data) = ed.remesh.as_ref().and_then(|j| j.try_take()) {
+        ed.pending_part = Some(data);
+        ed.remesh = None;
+    }
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut ed.shading, Shading::Smooth, "smooth");
+        ui.selectable_value(&mut ed.shading, Shading::Flat, "flat");
+        ui.label("crease");
+        let r = ui.add_enabled(
+            ed.shading == Shading::Smooth,
+            egui::DragValue::new(&mut ed.crease_deg)
+                .range(0.0..=180.0)
+                .speed(0.5)
+                .suffix("°"),
+        );
+        // Rebuild when the drag ends or a typed value is committed, not at every step.
+        let settled = r.drag_stopped() || (r.changed() && !r.dragged());
+        if settled {
+            if let Some(s) = &ed.session {
+                ed.remesh = Some(PartMeshJob::spawn(s.scene.part.clone(), ed.crease_deg));
+            }
+        }
+        if ed.remesh.is_some() {
+            ui.spinner();
         }
     });
 }
@@ -261,24 +290,20 @@ pub fn status_color(s: SegmentStatus) -> egui::Color32 {
     egui::Color32::from_rgb((r * 255.0) as u8, (g * 255.0) as u8, (b * 255.0) as u8)
 }
 
-/// Files: save / open the project, export DMIS.
+/// Files: where the project, the part and the DMIS program are (the toolbar's Open, Save,
+/// Save as and Export DMIS open the file dialog; Ctrl+O, Ctrl+S).
 pub fn files_panel(ui: &mut Ui, ed: &mut Editor) {
-    ui.horizontal(|ui| {
-        ui.text_edit_singleline(&mut ed.save_field);
-        if ui.button("Save plan").clicked() {
-            let path = PathBuf::from(ed.save_field.trim());
-            ed.save(&path);
-        }
-    });
-    if ui.button("Open this plan").clicked() {
-        let path = PathBuf::from(ed.save_field.trim());
-        ed.open_in_background(&path);
+    let Some(s) = &ed.session else {
+        ui.label("nothing open");
+        return;
+    };
+    let plan = s
+        .plan_path
+        .as_ref()
+        .map_or("not saved yet".to_string(), |p| p.display().to_string());
+    ui.label(format!("plan {plan}"));
+    ui.label(format!("DMIS {}", ed.dmis_field));
+    if ui.button("Save as…").clicked() {
+        file_dialog::open_dialog(ed, DialogMode::SavePlan);
     }
-    ui.horizontal(|ui| {
-        ui.text_edit_singleline(&mut ed.dmis_field);
-        if ui.button("Export DMIS").clicked() {
-            let path = PathBuf::from(ed.dmis_field.trim());
-            ed.export_dmis(&path);
-        }
-    });
 }

@@ -1,14 +1,13 @@
 //! The toolbar over the viewport (the path and file actions a session runs most: link,
-//! check, bypass, undo/redo, save, open, export DMIS), the file list that opens a part or
-//! plan with one click (no typing), and [`tracked`]: named buttons whose centres the
-//! window reports with `--report-ui`, so a test can drive it with a real mouse.
-
-use std::path::{Path, PathBuf};
+//! check, bypass, undo/redo, open, save, save as, export DMIS — the file actions through
+//! the file dialog), and [`tracked`]: named buttons whose centres the window reports with
+//! `--report-ui`, so a test can drive it with a real mouse.
 
 use egui::{Response, Ui};
 
 use crate::app::editor::Editor;
 use crate::path::Action;
+use crate::ui::file_dialog::{self, DialogMode};
 
 /// Records a visible widget's centre under `name` (egui points) and returns it.
 pub fn tracked(ui: &Ui, ed: &mut Editor, name: &str, r: Response) -> Response {
@@ -20,7 +19,12 @@ pub fn tracked(ui: &Ui, ed: &mut Editor, name: &str, r: Response) -> Response {
 }
 
 fn button(ui: &mut Ui, ed: &mut Editor, name: &str, enabled: bool) -> bool {
-    let r = ui.add_enabled(enabled, egui::Button::new(name));
+    named_button(ui, ed, name, name, enabled)
+}
+
+/// A button showing `text`, tracked as `name`.
+fn named_button(ui: &mut Ui, ed: &mut Editor, name: &str, text: &str, enabled: bool) -> bool {
+    let r = ui.add_enabled(enabled, egui::Button::new(text));
     tracked(ui, ed, name, r).clicked()
 }
 
@@ -54,72 +58,21 @@ pub fn toolbar(ui: &mut Ui, ed: &mut Editor) {
             action = Some(Action::Redo);
         }
         ui.separator();
-        if button(ui, ed, "Save plan", n > 0 || ed.session.is_some()) {
-            let path = PathBuf::from(ed.save_field.trim());
-            ed.save(&path);
+        let open = ed.session.is_some();
+        if named_button(ui, ed, "Open", "Open…", !busy) {
+            file_dialog::open_dialog(ed, DialogMode::Open);
         }
-        if button(ui, ed, "Open saved plan", !busy) {
-            let path = PathBuf::from(ed.save_field.trim());
-            ed.open_in_background(&path);
+        if button(ui, ed, "Save", open) {
+            file_dialog::save(ed);
         }
-        if button(ui, ed, "Export DMIS", ed.session.is_some()) {
-            let path = PathBuf::from(ed.dmis_field.trim());
-            ed.export_dmis(&path);
+        if named_button(ui, ed, "Save as", "Save as…", open) {
+            file_dialog::open_dialog(ed, DialogMode::SavePlan);
+        }
+        if named_button(ui, ed, "Export DMIS", "Export DMIS…", open) {
+            file_dialog::open_dialog(ed, DialogMode::ExportDmis);
         }
     });
     if let Some(a) = action {
         ed.action(a);
-    }
-}
-
-/// The entries of `dir`: sub-folders first, then files, each sorted by name.
-pub fn list_dir(dir: &Path) -> Vec<(String, bool)> {
-    let Ok(rd) = std::fs::read_dir(dir) else {
-        return Vec::new();
-    };
-    let mut v: Vec<(String, bool)> = rd
-        .filter_map(Result::ok)
-        .filter_map(|e| {
-            let name = e.file_name().to_str()?.to_string();
-            let is_dir = e.file_type().ok()?.is_dir();
-            (!name.starts_with('.')).then_some((name, is_dir))
-        })
-        .collect();
-    v.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
-    v
-}
-
-/// The file list of `ed.browse_dir`: a folder opens it, a file opens as part or plan.
-pub fn file_list(ui: &mut Ui, ed: &mut Editor) {
-    let busy = ed.busy.is_some();
-    ui.label(format!("folder {}", ed.browse_dir.display()));
-    let mut go: Option<PathBuf> = None;
-    let mut open: Option<PathBuf> = None;
-    let up = ui.add_enabled(!busy, egui::Button::new("..").small());
-    if tracked(ui, ed, "file:..", up).clicked() {
-        go = Some(ed.browse_dir.join(".."));
-    }
-    for (name, is_dir) in list_dir(&ed.browse_dir) {
-        let text = if is_dir {
-            format!("file:{name}/")
-        } else {
-            format!("file:{name}")
-        };
-        let r = ui.add_enabled(!busy, egui::Button::new(&text[5..]).small());
-        if tracked(ui, ed, &text, r).clicked() {
-            let p = ed.browse_dir.join(&name);
-            if is_dir {
-                go = Some(p);
-            } else {
-                open = Some(p);
-            }
-        }
-    }
-    if let Some(d) = go {
-        ed.browse_dir = d.canonicalize().unwrap_or(d);
-    }
-    if let Some(p) = open {
-        ed.open_field = p.display().to_string();
-        ed.open_in_background(&p);
     }
 }
