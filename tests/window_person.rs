@@ -1,11 +1,14 @@
 //! Issue 5's "done means", done by a mouse: the real application under Xvfb, driven with
 //! `xdotool` (pointer moves and clicks only, no keys). From the bundled part it walks the
-//! file list to `../shared/testdata/parts`, opens `rear_case.stl`, clicks six points on
-//! the part, links, checks, bypasses, exports DMIS, saves, reopens the saved plan and saves
-//! again: the two saves are identical, the DMIS program has the six points, and a
-//! screenshot shows the MP markers where the camera projects them. Button positions come
-//! from the window itself (`--report-ui`). Skips with a note without Xvfb, xdotool or
-//! ImageMagick's `import`, unless HVCMM_REQUIRE_GPU is set.
+//! file dialog to `../shared/testdata/parts` (up, up, then a folder and OK, three times),
+//! opens `rear_case.stl` (click, then OK), clicks six points on the part, links, checks,
+//! bypasses, exports DMIS and saves through the dialog, reopens the saved plan, saves it
+//! again with "Save as" (answering the overwrite question) and with
+//! "Save": the saves are identical, the DMIS program has the six points, and a screenshot
+//! shows the MP markers where the camera, framed in the window's central viewport,
+//! projects them. Widget positions come from the window itself (`--report-ui`). Skips
+//! with a note without Xvfb, xdotool or ImageMagick's `import`, unless HVCMM_REQUIRE_GPU
+//! is set.
 
 mod xvfb_support;
 
@@ -19,8 +22,8 @@ use hvcmm::app::session::Session;
 use hvcmm::app::stylus::touch_along_ray;
 use hvcmm::geometry::Units;
 use hvcmm::plan::capture::{capture_click, ClickOutcome};
-use hvcmm::render::shot::{framed_camera, machine_aabb};
-use hvcmm::render::ViewPreset;
+use hvcmm::render::shot::machine_aabb;
+use hvcmm::render::{Camera, ViewPreset, ViewRect};
 use xvfb_support::{have, Reap};
 
 /// The application's stdout, with the widget positions it reported.
@@ -98,8 +101,39 @@ impl Ui {
                 self.take(l);
             }
         }
-        let (x, y) = self.widgets[name];
-        self.mouse(x, y);
+        // A dialog that has just opened moves into place over a few frames: click where
+        // the widget has stayed for a moment.
+        let mut at = self.widgets[name];
+        loop {
+            // Longer than two frames of a software renderer on a busy machine.
+            self.drain(Duration::from_millis(700));
+            match self.widgets.get(name) {
+                Some(&now) if now == at => break,
+                Some(&now) => at = now,
+                None => panic!("widget {name} went away"),
+            }
+            assert!(t0.elapsed() < Duration::from_secs(30), "{name} keeps moving");
+        }
+        self.mouse(at.0, at.1);
+    }
+
+    /// Clicks `name` once the window reports it anew (a dialog that has just opened, not
+    /// the one before it).
+    fn click_fresh(&mut self, name: &str) {
+        self.widgets.remove(name);
+        self.click(name);
+    }
+
+    /// The window's central viewport, reported as its two corners.
+    fn viewport(&mut self) -> ViewRect {
+        self.drain(Duration::from_millis(300));
+        let (a, b) = (self.widgets["viewport:min"], self.widgets["viewport:max"]);
+        ViewRect {
+            x: a.0 as f64,
+            y: a.1 as f64,
+            width: (b.0 - a.0) as f64,
+            height: (b.1 - a.1) as f64,
+        }
     }
 }
 
@@ -171,19 +205,23 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
         .filter_map(|t| t.parse().ok())
         .collect();
     ui.origin = (nums[1], nums[2]);
-    // Walk the file list from assets/ to ../shared/testdata/parts and open a part.
-    for step in [
-        "file:..",
-        "file:..",
-        "file:shared/",
-        "file:testdata/",
-        "file:parts/",
-    ] {
+    // Walk the file dialog from assets/ to ../shared/testdata/parts and open a part.
+    ui.click("Open");
+    for step in ["dialog:up", "dialog:up"] {
         ui.click(step);
         // The listing changes in the next frames.
         ui.drain(Duration::from_millis(600));
     }
-    ui.click("file:rear_case.stl");
+    // A folder selected, then OK, opens it (a double click would too, but under a
+    // software renderer at a few frames a second egui may not see two clicks in time).
+    for step in ["dialog:shared/", "dialog:testdata/", "dialog:parts/"] {
+        ui.click(step);
+        ui.click("dialog:OK");
+        ui.drain(Duration::from_millis(600));
+    }
+    ui.click("dialog:rear_case.stl");
+    ui.drain(Duration::from_millis(300));
+    ui.click("dialog:OK");
     let opened = ui.wait_message("opened", Duration::from_secs(60));
     assert!(
         opened
@@ -192,16 +230,19 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
         "{opened:?} {:?}",
         ui.messages
     );
-    // Six clicks on the part where the window's camera (iso, fitted) shows it.
+    // Six clicks on the part where the window's camera (iso, fitted in the central
+    // viewport beside the side panel) shows it.
     let part = parts.join("rear_case.stl");
     let s = Session::open_part(&part, Units::Mm).unwrap();
-    let cam = framed_camera(&s.scene, ViewPreset::Iso, [w, h]);
+    let central = ui.viewport();
+    assert!(central.x > 200.0 && central.width > 400.0, "{central:?}");
+    let mut cam = Camera {
+        viewport: Some(central),
+        ..Camera::default()
+    };
+    cam.set_preset(ViewPreset::Iso);
     let bb = machine_aabb(&s.scene);
-    let panel = ui
-        .widgets
-        .get("Export DMIS")
-        .map_or(400, |p| p.0 - 100)
-        .max(400);
+    cam.fit_frame(&bb, w, h);
     // Pixels where the mouse stylus would capture (the app's own touch and capture on
     // a scratch plan; the window decides for itself when clicked).
     let mut scratch = s.plan.clone();
@@ -214,7 +255,13 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
                 continue;
             };
             let (x, y) = (x.round(), y.round());
-            if x < panel as f64 || y < 40.0 || y > h as f64 - 40.0 {
+            let inner = ViewRect {
+                x: central.x + 10.0,
+                y: central.y + 10.0,
+                width: central.width - 20.0,
+                height: central.height - 20.0,
+            };
+            if !inner.contains(x, y) {
                 continue;
             }
             let (o, d) = cam.ray(x, y, w, h);
@@ -260,13 +307,17 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
     ui.click("Auto bypass");
     let bypassed = ui.wait_message("automatic bypass", Duration::from_secs(120));
     assert!(bypassed.is_some(), "{:?}", ui.messages);
+    // Export and save through the dialog: it starts in the working directory with
+    // program.dmi and plan.ron filled in.
     ui.click("Export DMIS");
+    ui.click_fresh("dialog:OK");
     assert!(
         ui.wait_message("wrote", Duration::from_secs(20)).is_some(),
         "{:?}",
         ui.messages
     );
-    ui.click("Save plan");
+    ui.click("Save");
+    ui.click_fresh("dialog:OK");
     assert!(
         ui.wait_message("saved", Duration::from_secs(20)).is_some(),
         "{:?}",
@@ -279,12 +330,15 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
     let plan = hvcmm::project::load_plan(&plan_file).unwrap();
     assert_eq!(plan.points.len(), 6);
     assert_eq!(plan.legs.len(), 5);
-    // Reopen the saved plan and save it again: the same file.
-    ui.click("Open saved plan");
+    // Reopen the saved plan (the dialog opens in the folder it was saved in) and save it
+    // again: the same file.
+    ui.click("Open");
+    ui.click_fresh("dialog:plan.ron");
+    ui.click("dialog:OK");
+    let reopened = ui.wait_message("opened", Duration::from_secs(60));
     assert!(
-        ui.wait_message("opened plan.ron", Duration::from_secs(60))
-            .is_some(),
-        "{:?}",
+        reopened.as_deref().is_some_and(|m| m.contains("plan.ron")),
+        "{reopened:?} {:?}",
         ui.messages
     );
     ui.drain(Duration::from_millis(800));
@@ -295,7 +349,10 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
         .status()
         .unwrap();
     assert!(st.success());
-    ui.click("Save plan");
+    // "Save as" over the existing file: the dialog asks first.
+    ui.click("Save as");
+    ui.click_fresh("dialog:OK");
+    ui.click_fresh("dialog:Overwrite");
     assert!(
         ui.wait_message("saved", Duration::from_secs(20)).is_some(),
         "{:?}",
@@ -303,6 +360,15 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
     );
     let second = std::fs::read_to_string(&plan_file).unwrap();
     assert_eq!(first, second, "reopened and saved again: the same plan");
+    // "Save" now writes to the plan's own file without asking (the message would read
+    // the same as the last one, so watch the file come back instead).
+    std::fs::remove_file(&plan_file).unwrap();
+    ui.click("Save");
+    let t0 = Instant::now();
+    while !plan_file.exists() && t0.elapsed() < Duration::from_secs(20) {
+        ui.drain(Duration::from_millis(200));
+    }
+    assert_eq!(first, std::fs::read_to_string(&plan_file).expect("saved again"));
     drop(app);
     if let Some(d) = std::env::var_os("HVCMM_SHOT_DIR") {
         std::fs::copy(&shot, Path::new(&d).join("person.png")).unwrap();

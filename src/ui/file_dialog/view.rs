@@ -228,9 +228,11 @@ fn keys(ui: &Ui, d: &mut FileDialog, folder_enter: bool, out: &mut Outcome) {
 /// The folders and files with size and date; a click selects, a double click opens.
 fn listing(ui: &mut Ui, ed: &mut Editor, d: &mut FileDialog, out: &mut Outcome) {
     let entries: Vec<Entry> = d.entries().into_iter().cloned().collect();
+    let height = (ui.ctx().content_rect().height() * 0.5).clamp(160.0, 560.0);
     egui::ScrollArea::vertical()
         .id_salt("file dialog listing")
-        .max_height(340.0)
+        .max_height(height)
+        .min_scrolled_height(height)
         .auto_shrink([false, false])
         .show(ui, |ui| {
             egui::Grid::new("file dialog grid")
