@@ -10,7 +10,10 @@ use hvcmm::math::{Point, Vector};
 use hvcmm::plan::capture::ClickOutcome;
 use hvcmm::plan::{PathPoint, PathPointKind, SegmentCollision, SegmentRef, SegmentStatus};
 use hvcmm::render::shot::{machine_aabb, render_session, session_view, ShotOptions};
-use hvcmm::render::{palette, Gpu, Image, Shading, ViewPreset};
+use hvcmm::render::offscreen::OFFSCREEN_FORMAT;
+use hvcmm::render::{
+    palette, render_image, Camera, Gpu, Image, SceneRenderer, Shading, ViewPreset, ViewRect,
+};
 
 fn gpu_or_skip() -> Option<Gpu> {
     match Gpu::headless() {
@@ -207,4 +210,97 @@ fn a_part_file_renders_to_a_png_through_the_cli_path() {
     let reader = decoder.read_info().unwrap();
     let info = reader.info();
     assert_eq!((info.width, info.height), (320, 200));
+}
+
+/// The window frames the picture in its central panel (beside a side panel): drawn with
+/// the camera's viewport rectangle, markers land where `Camera::project` says and the
+/// part lies where its picking rays hit it, all inside that rectangle.
+#[test]
+fn a_picture_framed_beside_a_side_panel_matches_projection_and_picking() {
+    let Some(gpu) = gpu_or_skip() else { return };
+    let s = known_plan();
+    let size = [640u32, 400u32];
+    let central = ViewRect {
+        x: 200.0,
+        y: 20.0,
+        width: 440.0,
+        height: 360.0,
+    };
+    let mut cam = Camera {
+        viewport: Some(central),
+        ..Camera::default()
+    };
+    cam.set_preset(ViewPreset::Iso);
+    cam.fit_frame(&machine_aabb(&s.scene), size[0], size[1]);
+    let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+    renderer.set_part(&gpu.device, s.scene.part.mesh());
+    let overlay = s.overlay(Some(s.default_tip()));
+    let img = render_image(&gpu, &mut renderer, &cam, &overlay, size).unwrap();
+    if let Some(dir) = std::env::var_os("HVCMM_SHOT_DIR") {
+        img.write_png(&std::path::Path::new(&dir).join("framed.png"))
+            .unwrap();
+    }
+    let pose = s.scene.part_pose;
+    for m in &s.plan.points {
+        let at = cam.project(&(pose * m.point), size[0], size[1]).unwrap();
+        assert!(central.contains(at[0], at[1]), "{at:?}");
+        let ok = near(&img, at, 2, |p| {
+            let (r, g, b) = rgb(p);
+            r > 150 && r > g + 40 && g > b + 20
+        });
+        assert!(ok, "MP marker missing at {at:?}");
+    }
+    let bg = rgb(img.pixel(2, 2).unwrap());
+    let (mut hits, mut grey, mut outside) = (0, 0, 0);
+    for py in (0..size[1]).step_by(10) {
+        for px in (0..size[0]).step_by(10) {
+            let (o, d) = cam.ray(px as f64, py as f64, size[0], size[1]);
+            let (o, d) = (s.scene.part_pose_inv * o, s.scene.part_pose_inv * (d * 1e5));
+            if s.scene.part.cast_sphere(&o, &d, 0.0).is_none() {
+                continue;
+            }
+            hits += 1;
+            outside += usize::from(!central.contains(px as f64, py as f64));
+            let (r, g, b) = rgb(img.pixel(px as i64, py as i64).unwrap());
+            if b > bg.2 + 40 && r.max(g).max(b) - r.min(g).min(b) < 70 && b >= r {
+                grey += 1;
+            }
+        }
+    }
+    assert!(hits > 100, "the part covers only {hits} sample pixels");
+    assert_eq!(outside, 0, "part pixels outside the central rectangle");
+    assert!(grey * 10 >= hits * 8, "{grey} of {hits} part pixels look like the part");
+}
+
+/// The sample part is a block of flat faces: with the crease angle its smooth shading is
+/// its flat shading (no normal averaged across a 90° edge).
+#[test]
+fn smooth_shading_of_a_flat_faced_block_looks_like_flat_shading() {
+    let Some(gpu) = gpu_or_skip() else { return };
+    let s = Session::open_part(&sample_part_path(), Units::Mm).unwrap();
+    let size = [480u32, 320u32];
+    let cam = hvcmm::render::shot::framed_camera(&s.scene, ViewPreset::Iso, size);
+    let overlay = hvcmm::render::Overlay {
+        part_pose: s.scene.part_pose,
+        ..Default::default()
+    };
+    let mut shots = Vec::new();
+    for shading in [Shading::Flat, Shading::Smooth] {
+        let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        renderer.shading = shading;
+        renderer.set_part(&gpu.device, s.scene.part.mesh());
+        shots.push(render_image(&gpu, &mut renderer, &cam, &overlay, size).unwrap());
+    }
+    let (mut part, mut differ) = (0, 0);
+    for (a, b) in shots[0].rgba.chunks(4).zip(shots[1].rgba.chunks(4)) {
+        if a == shots[0].rgba[..4].as_ref() {
+            continue; // the background
+        }
+        part += 1;
+        let d = (0..3).map(|k| (a[k] as i32 - b[k] as i32).abs()).max().unwrap();
+        differ += usize::from(d > 6);
+    }
+    assert!(part > 5000, "the part covers only {part} pixels");
+    // Edge pixels may differ by rasterisation of the derivatives; faces must not.
+    assert!(differ * 50 < part, "{differ} of {part} part pixels differ");
 }
