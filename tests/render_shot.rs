@@ -9,8 +9,8 @@ use hvcmm::geometry::Units;
 use hvcmm::math::{Point, Vector};
 use hvcmm::plan::capture::ClickOutcome;
 use hvcmm::plan::{PathPoint, PathPointKind, SegmentCollision, SegmentRef, SegmentStatus};
-use hvcmm::render::shot::{machine_aabb, render_session, session_view, ShotOptions};
 use hvcmm::render::offscreen::OFFSCREEN_FORMAT;
+use hvcmm::render::shot::{machine_aabb, render_session, session_view, ShotOptions};
 use hvcmm::render::{
     palette, render_image, Camera, Gpu, Image, SceneRenderer, Shading, ViewPreset, ViewRect,
 };
@@ -269,7 +269,10 @@ fn a_picture_framed_beside_a_side_panel_matches_projection_and_picking() {
     }
     assert!(hits > 100, "the part covers only {hits} sample pixels");
     assert_eq!(outside, 0, "part pixels outside the central rectangle");
-    assert!(grey * 10 >= hits * 8, "{grey} of {hits} part pixels look like the part");
+    assert!(
+        grey * 10 >= hits * 8,
+        "{grey} of {hits} part pixels look like the part"
+    );
 }
 
 /// The sample part is a block of flat faces: with the crease angle its smooth shading is
@@ -297,7 +300,10 @@ fn smooth_shading_of_a_flat_faced_block_looks_like_flat_shading() {
             continue; // the background
         }
         part += 1;
-        let d = (0..3).map(|k| (a[k] as i32 - b[k] as i32).abs()).max().unwrap();
+        let d = (0..3)
+            .map(|k| (a[k] as i32 - b[k] as i32).abs())
+            .max()
+            .unwrap();
         differ += usize::from(d > 6);
     }
     assert!(part > 5000, "the part covers only {part} pixels");

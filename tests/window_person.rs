@@ -112,7 +112,10 @@ impl Ui {
                 Some(&now) => at = now,
                 None => panic!("widget {name} went away"),
             }
-            assert!(t0.elapsed() < Duration::from_secs(30), "{name} keeps moving");
+            assert!(
+                t0.elapsed() < Duration::from_secs(30),
+                "{name} keeps moving"
+            );
         }
         self.mouse(at.0, at.1);
     }
@@ -368,7 +371,10 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
     while !plan_file.exists() && t0.elapsed() < Duration::from_secs(20) {
         ui.drain(Duration::from_millis(200));
     }
-    assert_eq!(first, std::fs::read_to_string(&plan_file).expect("saved again"));
+    assert_eq!(
+        first,
+        std::fs::read_to_string(&plan_file).expect("saved again")
+    );
     drop(app);
     if let Some(d) = std::env::var_os("HVCMM_SHOT_DIR") {
         std::fs::copy(&shot, Path::new(&d).join("person.png")).unwrap();

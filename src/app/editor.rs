@@ -455,7 +455,8 @@ impl Editor {
     /// set in `camera.viewport`) of a `width × height` view.
     pub fn fit(&mut self, width: u32, height: u32) {
         if let Some(s) = &self.session {
-            self.camera.fit_frame(&machine_aabb(&s.scene), width, height);
+            self.camera
+                .fit_frame(&machine_aabb(&s.scene), width, height);
         }
     }
 

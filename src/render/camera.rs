@@ -427,7 +427,10 @@ mod tests {
                 cam.fit_frame(&bb, w, h);
                 let c = cam.project(&bb.center(), w, h).unwrap();
                 let [cx, cy] = central.center();
-                assert!((c[0] - cx).abs() < 1e-6 && (c[1] - cy).abs() < 1e-6, "{c:?}");
+                assert!(
+                    (c[0] - cx).abs() < 1e-6 && (c[1] - cy).abs() < 1e-6,
+                    "{c:?}"
+                );
                 let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
                 for p in corners(&bb) {
                     let s = cam.project(&p, w, h).unwrap();
@@ -461,7 +464,10 @@ mod tests {
         cam.set_preset(ViewPreset::Front);
         cam.fit_frame(&long, w, h);
         let left = cam.project(&Point::new(0.0, 5.0, 5.0), w, h).unwrap();
-        assert!(left[0] < central.x, "the whole-window fit puts the part's end under the panel");
+        assert!(
+            left[0] < central.x,
+            "the whole-window fit puts the part's end under the panel"
+        );
         // Panning by the framed rectangle's height moves the scene with the mouse there.
         let mut cam = Camera {
             viewport: Some(central),

@@ -112,7 +112,10 @@ impl PartMeshData {
         let facets: Vec<Vector> = (0..n)
             .map(|t| {
                 let [a, b, c] = mesh.triangles[t].map(|i| mesh.vertices[i as usize]);
-                (b - a).cross(&(c - a)).try_normalize(0.0).unwrap_or_default()
+                (b - a)
+                    .cross(&(c - a))
+                    .try_normalize(0.0)
+                    .unwrap_or_default()
             })
             .collect();
         let mut edges: HashMap<u64, EdgeFaces, BuildHasherDefault<EdgeHasher>> =
@@ -259,7 +262,11 @@ mod tests {
         let shares = |t: usize, u: usize, v: u32| -> Option<u32> {
             // The other vertex of an edge at v that t and u share, if exactly one other.
             let (a, b) = (mesh.triangles[t], mesh.triangles[u]);
-            let common: Vec<u32> = a.iter().copied().filter(|x| *x != v && b.contains(x)).collect();
+            let common: Vec<u32> = a
+                .iter()
+                .copied()
+                .filter(|x| *x != v && b.contains(x))
+                .collect();
             (a.contains(&v) && b.contains(&v) && common.len() == 1).then(|| common[0])
         };
         let edge_count = |a: u32, b: u32| {
@@ -314,7 +321,10 @@ mod tests {
             let f = m.facet_normal(t).unwrap();
             for k in 0..3 {
                 let n = corner_normal(&d, t, k);
-                assert!((n - f).norm() < 1e-6, "triangle {t} corner {k}: {n:?} vs {f:?}");
+                assert!(
+                    (n - f).norm() < 1e-6,
+                    "triangle {t} corner {k}: {n:?} vs {f:?}"
+                );
                 let p = v3(d.vertices[d.indices[3 * t + k] as usize].position);
                 let q = m.vertices[m.triangles[t][k] as usize].coords;
                 assert!((p - q).norm() < 1e-6);
@@ -379,7 +389,10 @@ mod tests {
             let mut creased = 0;
             for (c, r) in reference.iter().enumerate() {
                 let n = corner_normal(&d, c / 3, c % 3);
-                assert!((n - r).norm() < 1e-5, "crease {crease}: corner {c}: {n:?} vs {r:?}");
+                assert!(
+                    (n - r).norm() < 1e-5,
+                    "crease {crease}: corner {c}: {n:?} vs {r:?}"
+                );
                 creased += usize::from((n - m.facet_normal(c / 3).unwrap()).norm() < 1e-9);
             }
             if crease == 20.0 {

@@ -46,7 +46,15 @@ fn the_listing_is_folders_then_matching_files_sorted_hidden_left_out() {
     d.all_files = true;
     assert_eq!(
         names(&d),
-        ["A_sub", "b_sub", "model.obj", "notes.txt", "part.STL", "plan.ron", "prog.dmi"]
+        [
+            "A_sub",
+            "b_sub",
+            "model.obj",
+            "notes.txt",
+            "part.STL",
+            "plan.ron",
+            "prog.dmi"
+        ]
     );
     d.sort = SortBy::Size;
     assert_eq!(names(&d)[2], "model.obj");
@@ -62,7 +70,11 @@ fn folders_open_parent_goes_up_and_typed_folders_work() {
     let t = tree();
     let mut d = FileDialog::new(DialogMode::Open, t.path(), "");
     d.click("b_sub");
-    assert_eq!(d.folder(), canon(t.path()), "one click only selects a folder");
+    assert_eq!(
+        d.folder(),
+        canon(t.path()),
+        "one click only selects a folder"
+    );
     assert_eq!(d.activate("b_sub"), Outcome::Stay);
     assert_eq!(d.folder(), canon(&t.path().join("b_sub")));
     assert_eq!(names(&d), ["inner.stl"]);
@@ -71,7 +83,10 @@ fn folders_open_parent_goes_up_and_typed_folders_work() {
     d.folder_field = "A_sub".into();
     assert!(d.go_to_typed_folder());
     assert_eq!(d.folder(), canon(&t.path().join("A_sub")));
-    assert_eq!(d.folder_field, canon(&t.path().join("A_sub")).display().to_string());
+    assert_eq!(
+        d.folder_field,
+        canon(&t.path().join("A_sub")).display().to_string()
+    );
     // A folder selected, then OK: it opens.
     d.up();
     d.click("b_sub");
@@ -91,7 +106,11 @@ fn unreadable_or_missing_folders_show_an_error_and_the_dialog_stays() {
     let mut d = FileDialog::new(DialogMode::Open, t.path(), "");
     let before = names(&d);
     assert!(!d.navigate(&t.path().join("no such folder")));
-    assert!(d.error.as_deref().unwrap().contains("no such folder"), "{:?}", d.error);
+    assert!(
+        d.error.as_deref().unwrap().contains("no such folder"),
+        "{:?}",
+        d.error
+    );
     assert_eq!(d.folder(), canon(t.path()));
     assert_eq!(names(&d), before);
     // A file is not a folder.
@@ -151,11 +170,17 @@ fn save_adds_the_extension_and_asks_before_overwriting() {
     // An existing file: the question, then the answer.
     d.click("plan.ron");
     assert_eq!(d.accept(), Outcome::AskOverwrite);
-    assert_eq!(d.overwrite.as_deref(), Some(root.join("plan.ron").as_path()));
+    assert_eq!(
+        d.overwrite.as_deref(),
+        Some(root.join("plan.ron").as_path())
+    );
     assert_eq!(d.answer_overwrite(false), Outcome::Stay);
     assert!(d.overwrite.is_none());
     assert_eq!(d.accept(), Outcome::AskOverwrite);
-    assert_eq!(d.answer_overwrite(true), Outcome::Chosen(root.join("plan.ron")));
+    assert_eq!(
+        d.answer_overwrite(true),
+        Outcome::Chosen(root.join("plan.ron"))
+    );
     // "plan" also names the existing plan.ron.
     d.file_name = "plan".into();
     assert_eq!(d.accept(), Outcome::AskOverwrite);
@@ -194,7 +219,10 @@ fn arrow_keys_walk_the_listing_and_recent_folders_keep_the_latest_first() {
     assert_eq!(r.list().len(), RecentFolders::MAX);
     assert_eq!(r.list()[0], Path::new("/f5"));
     assert_eq!(r.list()[1], Path::new("/f9"));
-    assert_eq!(r.list().iter().filter(|f| *f == Path::new("/f5")).count(), 1);
+    assert_eq!(
+        r.list().iter().filter(|f| *f == Path::new("/f5")).count(),
+        1
+    );
 }
 
 #[test]

@@ -139,7 +139,12 @@ fn contents(ui: &mut Ui, ed: &mut Editor, d: &mut FileDialog) -> Outcome {
     }
     listing(ui, ed, d, &mut out);
     ui.horizontal(|ui| {
-        let exts: Vec<String> = d.mode.extensions().iter().map(|e| format!(".{e}")).collect();
+        let exts: Vec<String> = d
+            .mode
+            .extensions()
+            .iter()
+            .map(|e| format!(".{e}"))
+            .collect();
         ui.label(format!("showing {} files", exts.join(" ")));
         let r = ui.checkbox(&mut d.all_files, "all files");
         tracked(ui, ed, "dialog:all files", r);
