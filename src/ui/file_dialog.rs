@@ -131,6 +131,9 @@ pub struct FileDialog {
     pub error: Option<String>,
     /// The existing file the dialog asks about overwriting.
     pub overwrite: Option<PathBuf>,
+    /// The file name field should take the keyboard (set when a save or export dialog
+    /// opens, so typing goes there; cleared once drawn).
+    pub focus_name: bool,
 }
 
 impl FileDialog {
@@ -148,6 +151,7 @@ impl FileDialog {
             selected: None,
             error: None,
             overwrite: None,
+            focus_name: mode.writes(),
         };
         if !d.navigate(folder) {
             let why = d.error.take();

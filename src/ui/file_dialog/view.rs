@@ -163,7 +163,10 @@ fn contents(ui: &mut Ui, ed: &mut Editor, d: &mut FileDialog) -> Outcome {
     ui.horizontal(|ui| {
         ui.label("file name");
         let w = ui.available_width();
-        ui.add(TextEdit::singleline(&mut d.file_name).desired_width(w));
+        let r = ui.add(TextEdit::singleline(&mut d.file_name).desired_width(w));
+        if std::mem::take(&mut d.focus_name) {
+            r.request_focus();
+        }
     });
     if let Some(p) = d.overwrite.clone() {
         ui.colored_label(
