@@ -5,6 +5,13 @@
 //! [`mouse_stylus`] makes the two halves: the [`MouseStylus`] device runs on the servo
 //! thread, the [`MouseControl`] stays with the GUI. They talk through two triple buffers
 //! (wait-free, no allocation after creation).
+//!
+//! Besides jumping the HIP ([`MouseControl::set_ray`], [`MouseControl::set_hip`]) the GUI
+//! can send a short [`Waypoint`] path ([`MouseControl::travel`]) that the device plays at
+//! each waypoint's bounded speed, so the god-object proxy is led through free space
+//! instead of being dragged around the part by a jump. Button changes wait until the
+//! path has been played (a click acts where the stylus arrives), and the feedback says
+//! which path was completed.
 
 use std::time::Instant;
 
@@ -13,11 +20,38 @@ use triple_buffer::{triple_buffer, Input, Output};
 use super::{cap_force, DeviceFault, DeviceSample, HapticDevice};
 use crate::math::{Point, Vector};
 
-/// What the GUI publishes: the HIP and the buttons.
+/// Most waypoints one path holds.
+pub const MAX_WAYPOINTS: usize = 8;
+
+/// One point of a HIP path, reached from the previous one in a straight line at `speed`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Waypoint {
+    pub at: Point,
+    /// mm/s (> 0; a non-finite or non-positive speed jumps).
+    pub speed: f64,
+}
+
+/// What the GUI publishes: the HIP (the end of the path), the buttons and the path.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MouseInput {
     pub hip: Point,
     pub buttons: u32,
+    /// Bumped for every new path; a path with no waypoints jumps to `hip`.
+    pub path_id: u64,
+    pub path: [Waypoint; MAX_WAYPOINTS],
+    pub path_len: usize,
+}
+
+impl MouseInput {
+    fn at(hip: Point) -> MouseInput {
+        MouseInput {
+            hip,
+            buttons: 0,
+            path_id: 0,
+            path: [Waypoint { at: hip, speed: 0.0 }; MAX_WAYPOINTS],
+            path_len: 0,
+        }
+    }
 }
 
 /// What the servo publishes back: the force it computed for the HIP, N, machine frame.
@@ -25,7 +59,13 @@ pub struct MouseInput {
 pub struct MouseFeedback {
     pub force: Vector,
     pub hip: Point,
+    /// The last path played to its end.
+    pub path_done: u64,
 }
+
+/// Longest stretch of time one read advances along a path, s (a late tick does not make
+/// the HIP leap).
+const MAX_STEP_S: f64 = 0.002;
 
 /// Settings of the virtual stylus.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -58,10 +98,11 @@ impl Default for MouseConfig {
 /// Makes the device (for the servo thread) and its control (for the GUI).
 pub fn mouse_stylus(config: MouseConfig) -> (MouseStylus, MouseControl) {
     let hip = config.plane_point;
-    let (input_in, input_out) = triple_buffer(&MouseInput { hip, buttons: 0 });
+    let (input_in, input_out) = triple_buffer(&MouseInput::at(hip));
     let (fb_in, fb_out) = triple_buffer(&MouseFeedback {
         force: Vector::zeros(),
         hip,
+        path_done: 0,
     });
     let normal = config
         .plane_normal
@@ -77,6 +118,10 @@ pub fn mouse_stylus(config: MouseConfig) -> (MouseStylus, MouseControl) {
             velocity: Vector::zeros(),
             t0: None,
             hip,
+            path_id: 0,
+            next: 0,
+            buttons: 0,
+            done_id: 0,
         },
         MouseControl {
             input: input_in,
@@ -86,7 +131,7 @@ pub fn mouse_stylus(config: MouseConfig) -> (MouseStylus, MouseControl) {
             depth: 0.0,
             depth_per_notch: config.depth_per_notch,
             on_plane: config.plane_point,
-            state: MouseInput { hip, buttons: 0 },
+            state: MouseInput::at(hip),
         },
     )
 }
@@ -144,10 +189,38 @@ impl MouseControl {
     /// The button bits (bit 0: the main button, a click captures a point).
     pub fn set_buttons(&mut self, buttons: u32) {
         self.state.buttons = buttons;
-        self.publish();
+        self.input.write(self.state);
     }
 
-    /// The HIP the GUI asked for.
+    /// Jumps the HIP to `hip` (no path; the work plane's depth is unchanged).
+    pub fn set_hip(&mut self, hip: Point) {
+        self.state.path_id += 1;
+        self.state.path_len = 0;
+        self.state.hip = hip;
+        self.input.write(self.state);
+    }
+
+    /// Sends a path: the device moves from wherever its HIP is through `waypoints` (at
+    /// most [`MAX_WAYPOINTS`]; extra ones are dropped), each at its speed, and ends on the
+    /// last. Returns the path's id ([`MouseFeedback::path_done`] says when it has been
+    /// played), or `None` for an empty path.
+    pub fn travel(&mut self, waypoints: &[Waypoint]) -> Option<u64> {
+        let last = waypoints.get(..MAX_WAYPOINTS.min(waypoints.len()))?.last()?;
+        let n = waypoints.len().min(MAX_WAYPOINTS);
+        self.state.path[..n].copy_from_slice(&waypoints[..n]);
+        self.state.path_len = n;
+        self.state.path_id += 1;
+        self.state.hip = last.at;
+        self.input.write(self.state);
+        Some(self.state.path_id)
+    }
+
+    /// The id of the last path (or jump) sent.
+    pub fn path_id(&self) -> u64 {
+        self.state.path_id
+    }
+
+    /// The HIP the GUI asked for (the end of the last path).
     pub fn hip(&self) -> Point {
         self.state.hip
     }
@@ -159,6 +232,8 @@ impl MouseControl {
 
     fn publish(&mut self) {
         self.state.hip = self.on_plane + self.normal * self.depth;
+        self.state.path_id += 1;
+        self.state.path_len = 0;
         self.input.write(self.state);
     }
 }
@@ -173,6 +248,43 @@ pub struct MouseStylus {
     velocity: Vector,
     t0: Option<Instant>,
     hip: Point,
+    /// The path being played (or last played) and the index of its next waypoint.
+    path_id: u64,
+    next: usize,
+    /// The buttons reported (they change once the path has been played).
+    buttons: u32,
+    /// The last path played to its end.
+    done_id: u64,
+}
+
+impl MouseStylus {
+    /// Moves the HIP along the current path for `dt` seconds; true once at its end.
+    fn advance(&mut self, m: &MouseInput, dt: f64) -> bool {
+        if m.path_id != self.path_id {
+            self.path_id = m.path_id;
+            self.next = 0;
+        }
+        if m.path_len == 0 {
+            self.hip = m.hip;
+            return true;
+        }
+        let mut budget = dt.clamp(0.0, MAX_STEP_S);
+        while self.next < m.path_len.min(MAX_WAYPOINTS) {
+            let w = m.path[self.next];
+            let to_go = (w.at - self.hip).norm();
+            if !(w.speed.is_finite() && w.speed > 0.0) || to_go <= w.speed * budget {
+                if w.speed.is_finite() && w.speed > 0.0 {
+                    budget -= to_go / w.speed;
+                }
+                self.hip = w.at;
+                self.next += 1;
+                continue;
+            }
+            self.hip += (w.at - self.hip) * (w.speed * budget / to_go);
+            return false;
+        }
+        true
+    }
 }
 
 impl HapticDevice for MouseStylus {
@@ -183,26 +295,31 @@ impl HapticDevice for MouseStylus {
         let now = Instant::now();
         let t0 = *self.t0.get_or_insert(now);
         let m = *self.input.read();
-        if let Some((t_last, p_last)) = self.last {
-            let dt = (now - t_last).as_secs_f64();
+        let dt = self.last.map_or(0.0, |(t, _)| (now - t).as_secs_f64());
+        let arrived = self.advance(&m, dt);
+        if arrived {
+            self.buttons = m.buttons;
+            self.done_id = m.path_id;
+        }
+        if let Some((_, p_last)) = self.last {
             if dt > 1e-6 {
-                let v = (m.hip - p_last) / dt;
+                let v = (self.hip - p_last) / dt;
                 self.velocity += (v - self.velocity) * self.smoothing;
             }
         }
-        self.last = Some((now, m.hip));
-        self.hip = m.hip;
+        self.last = Some((now, self.hip));
         Ok(Some(DeviceSample {
             t: (now - t0).as_secs_f64(),
-            position: m.hip,
+            position: self.hip,
             velocity: self.velocity,
-            buttons: m.buttons,
+            buttons: self.buttons,
         }))
     }
     fn send_force(&mut self, force: Vector) -> Result<(), DeviceFault> {
         self.feedback.write(MouseFeedback {
             force: cap_force(force, self.max_force),
             hip: self.hip,
+            path_done: self.done_id,
         });
         Ok(())
     }
@@ -213,6 +330,7 @@ impl HapticDevice for MouseStylus {
         self.feedback.write(MouseFeedback {
             force: Vector::zeros(),
             hip: self.hip,
+            path_done: self.done_id,
         });
     }
 }
@@ -273,5 +391,71 @@ mod tests {
         assert_eq!(fb.hip, Point::new(5.0, 0.0, 100.0));
         dev.stop();
         assert_eq!(ctl.force().force, Vector::zeros());
+    }
+
+    /// Distance from `p` to the polyline through `pts`.
+    fn to_polyline(p: &Point, pts: &[Point]) -> f64 {
+        pts.windows(2)
+            .map(|w| {
+                let (a, b) = (w[0], w[1]);
+                let ab = b - a;
+                let t = ((p - a).dot(&ab) / ab.norm_squared().max(1e-18)).clamp(0.0, 1.0);
+                (p - (a + ab * t)).norm()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn a_path_is_played_through_its_waypoints_at_bounded_speed_and_the_button_waits() {
+        let start = Point::new(0.0, 0.0, 100.0);
+        let (mut dev, mut ctl) = mouse_stylus(MouseConfig {
+            plane_point: start,
+            ..Default::default()
+        });
+        assert_eq!(dev.read().unwrap().unwrap().position, start);
+        let w = [
+            Waypoint {
+                at: Point::new(0.0, 0.0, 110.0),
+                speed: 2000.0,
+            },
+            Waypoint {
+                at: Point::new(30.0, 0.0, 110.0),
+                speed: 2000.0,
+            },
+            Waypoint {
+                at: Point::new(30.0, 0.0, 95.0),
+                speed: 500.0,
+            },
+        ];
+        let id = ctl.travel(&w).unwrap();
+        ctl.set_buttons(1);
+        let corners = [start, w[0].at, w[1].at, w[2].at];
+        let mut prev = start;
+        let mut reads = 0;
+        loop {
+            std::thread::sleep(std::time::Duration::from_micros(500));
+            let s = dev.read().unwrap().unwrap();
+            dev.send_force(Vector::zeros()).unwrap();
+            reads += 1;
+            let step = (s.position - prev).norm();
+            assert!(step <= 2000.0 * MAX_STEP_S + 1e-9, "read {reads}: {step} mm");
+            assert!(to_polyline(&s.position, &corners) < 1e-9, "{}", s.position);
+            prev = s.position;
+            let done = ctl.force().path_done == id;
+            if s.position == w[2].at {
+                assert_eq!(s.buttons, 1, "pressed on arrival");
+                assert!(done);
+                break;
+            }
+            assert_eq!(s.buttons, 0, "the button waits for the end of the path");
+            assert!(!done);
+            assert!(reads < 10_000, "never arrived");
+        }
+        // 10 + 30 mm at 2 m/s and 15 mm at 0.5 m/s take at least 50 ms
+        assert!(reads >= 50 / 2, "{reads} reads");
+        // An empty path is refused; a jump is immediate.
+        assert_eq!(ctl.travel(&[]), None);
+        ctl.set_hip(start);
+        assert_eq!(dev.read().unwrap().unwrap().position, start);
     }
 }

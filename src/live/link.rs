@@ -8,6 +8,7 @@ use std::sync::Arc;
 use arc_swap::ArcSwap;
 
 use super::safety::{GateEvent, GateState, TripReason};
+use super::stats::WindowSummary;
 use crate::haptics::{Contact, HapticScene, ServoEvent};
 use crate::math::{Point, Vector};
 
@@ -32,6 +33,13 @@ pub struct Snapshot {
     pub gain: f64,
     pub gate: GateState,
     pub contact: Contact,
+    /// The timing of the last completed window (about a second; zero until one closes).
+    pub window: WindowSummary,
+    /// Ticks over the overrun limit since the start.
+    pub overruns: u64,
+    /// False until the device gave its first sample (`hip`, `proxy`, `contact` mean
+    /// nothing before).
+    pub sampled: bool,
 }
 
 impl Default for Snapshot {
@@ -46,6 +54,9 @@ impl Default for Snapshot {
             gain: 0.0,
             gate: GateState::Ramping { since: 0.0 },
             contact: Contact::None,
+            window: WindowSummary::default(),
+            overruns: 0,
+            sampled: false,
         }
     }
 }
@@ -92,6 +103,9 @@ pub struct Flags {
     pub events_dropped: AtomicU64,
     /// True while the servo loop runs.
     pub running: AtomicBool,
+    /// Bumped by the UI to restart the proxy at the next sample's HIP (the servo's state
+    /// is reset before that tick's read).
+    pub reset_proxy: AtomicU64,
 }
 
 impl Flags {

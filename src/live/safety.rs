@@ -65,6 +65,18 @@ impl std::fmt::Display for TripReason {
     }
 }
 
+impl TripReason {
+    /// A word or two for a status bar: "stalled", "device fault", "overrun", "ui lost".
+    pub fn short(&self) -> &'static str {
+        match self {
+            TripReason::DeviceStalled => "stalled",
+            TripReason::DeviceFault { .. } => "device fault",
+            TripReason::Overrun => "overrun",
+            TripReason::UiLost => "ui lost",
+        }
+    }
+}
+
 /// What the loop observed this tick.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Health {
@@ -101,6 +113,22 @@ pub enum GateState {
         reason: TripReason,
         clear_since: Option<f64>,
     },
+}
+
+impl std::fmt::Display for GateState {
+    /// `ramping`, `armed`, or `tripped (REASON)` with [`TripReason::short`]; a device
+    /// fault adds its code.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GateState::Ramping { .. } => write!(f, "ramping"),
+            GateState::Armed => write!(f, "armed"),
+            GateState::Tripped {
+                reason: TripReason::DeviceFault { code },
+                ..
+            } => write!(f, "tripped (device fault {code:#06x})"),
+            GateState::Tripped { reason, .. } => write!(f, "tripped ({})", reason.short()),
+        }
+    }
 }
 
 /// A change the UI should hear about.

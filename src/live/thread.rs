@@ -15,7 +15,7 @@ use super::clock::{make_realtime, wait_until, Realtime};
 use super::link::{Flags, LiveEvent, LiveEventKind, ScenePublisher, Snapshot, EVENT_CAPACITY};
 use super::safety::{ForceGate, Health, SafetyConfig};
 use super::signal::{ctrl_c_pressed, install_ctrl_c};
-use super::stats::TimingStats;
+use super::stats::{RecentWindow, TimingStats};
 use crate::device::{cap_force, DeviceError, DeviceFault, DeviceSample, HapticDevice};
 use crate::haptics::{HapticScene, Servo};
 use crate::math::Vector;
@@ -36,6 +36,8 @@ pub struct LiveConfig {
     pub watch_ctrl_c: bool,
     /// Print the priority obtained to stderr when the thread starts.
     pub log: bool,
+    /// Length of the timing window the snapshots carry, s.
+    pub window_s: f64,
 }
 
 impl Default for LiveConfig {
@@ -48,6 +50,7 @@ impl Default for LiveConfig {
             duration: None,
             watch_ctrl_c: true,
             log: true,
+            window_s: 1.0,
         }
     }
 }
@@ -121,6 +124,8 @@ pub struct LiveServo {
     scenes: ScenePublisher,
     flags: Arc<Flags>,
     thread: Option<JoinHandle<ServoReport>>,
+    device: String,
+    period: Duration,
 }
 
 impl LiveServo {
@@ -143,6 +148,8 @@ impl LiveServo {
             }
         }
         let thread_flags = flags.clone();
+        let device_name = device.name().to_string();
+        let period = config.period;
         let thread = std::thread::Builder::new()
             .name("hvcmm-servo".into())
             .spawn(move || {
@@ -179,6 +186,8 @@ impl LiveServo {
                 scenes,
                 flags,
                 thread: Some(thread),
+                device: device_name,
+                period,
             }),
             Ok(Err(e)) => {
                 let _ = thread.join();
@@ -222,6 +231,22 @@ impl LiveServo {
     /// True while the servo loop runs.
     pub fn is_running(&self) -> bool {
         self.flags.running.load(Ordering::Acquire)
+    }
+
+    /// The device's name ("mouse", "dhd", ...).
+    pub fn device_name(&self) -> &str {
+        &self.device
+    }
+
+    /// The nominal tick period.
+    pub fn period(&self) -> Duration {
+        self.period
+    }
+
+    /// Restarts the proxy at the device's next HIP (after a teleport, or when the part
+    /// moved under it): the servo's state is reset before that tick.
+    pub fn reset_proxy(&self) {
+        self.flags.reset_proxy.fetch_add(1, Ordering::Release);
     }
 
     /// Events dropped because the queue was full.
@@ -298,6 +323,8 @@ struct Loop {
     max_force: f64,
     /// The last snapshot written.
     last: Snapshot,
+    /// The timing window the snapshots carry.
+    window: RecentWindow,
 }
 
 fn run(
@@ -311,6 +338,7 @@ fn run(
 ) -> ServoReport {
     // Warm up arc-swap's per-thread debt slot so the loop's loads never allocate.
     drop(slot.load());
+    let window = RecentWindow::new(config.window_s);
     let mut lp = Loop {
         slot,
         snapshot,
@@ -323,6 +351,7 @@ fn run(
         ticks: 0,
         max_force: 0.0,
         last: Snapshot::default(),
+        window,
     };
     let stopped = match catch_unwind(AssertUnwindSafe(|| lp.run(device.as_mut()))) {
         Ok(r) => r,
@@ -369,14 +398,18 @@ impl Loop {
         let mut last_fault: Option<i32> = None;
         let mut beat = self.flags.heartbeat.load(Ordering::Relaxed);
         let mut beat_t = 0.0f64;
+        let mut reset = self.flags.reset_proxy.load(Ordering::Acquire);
+        let mut window = self.last.window;
         loop {
             let start = wait_until(next, self.config.spin);
             let now = (start - t0).as_secs_f64();
             let mut overrun = false;
+            let mut period_us = None;
             if let Some(p) = prev_start {
                 let us = (start - p).as_secs_f64() * 1e6;
                 self.stats.period.record(us);
                 overrun |= us * 1e-6 > limit;
+                period_us = Some(us);
             }
             prev_start = Some(start);
 
@@ -393,6 +426,12 @@ impl Loop {
                 return StopReason::DurationReached;
             }
 
+            // Read after the flag: a HIP the UI wrote before asking is seen by this read.
+            let r = self.flags.reset_proxy.load(Ordering::Acquire);
+            if r != reset {
+                reset = r;
+                self.servo = Servo::new();
+            }
             match device.read() {
                 Ok(Some(s)) => {
                     sample = Some(s);
@@ -438,8 +477,12 @@ impl Loop {
             }
             let work = start.elapsed();
             self.stats.tick.record(work.as_secs_f64() * 1e6);
-            if overrun || work.as_secs_f64() > limit {
+            let over = overrun || work.as_secs_f64() > limit;
+            if over {
                 self.stats.overruns += 1;
+            }
+            if let Some(w) = self.window.record(now, period_us, work.as_secs_f64() * 1e6, over) {
+                window = w;
             }
             self.ticks += 1;
             self.max_force = self.max_force.max(force.norm());
@@ -456,6 +499,9 @@ impl Loop {
                     gain,
                     gate: self.gate.state,
                     contact,
+                    window,
+                    overruns: self.stats.overruns,
+                    sampled: true,
                 };
                 self.snapshot.write(self.last);
                 for e in o.events.iter() {
@@ -466,6 +512,16 @@ impl Loop {
                         contact,
                     });
                 }
+            }
+            if out.is_none() {
+                // No sample yet (or ever): the timing and the gate still reach the UI.
+                self.last.tick = self.ticks;
+                self.last.t = now;
+                self.last.gain = gain;
+                self.last.gate = self.gate.state;
+                self.last.window = window;
+                self.last.overruns = self.stats.overruns;
+                self.snapshot.write(self.last);
             }
             if let Some(g) = gate_event {
                 self.push(LiveEvent {
