@@ -34,6 +34,13 @@ struct Cli {
     /// Autosave interval, seconds (default 120).
     #[arg(long)]
     autosave_secs: Option<f64>,
+    /// The window's haptic device: mouse (the cursor moves a virtual stylus), openhaptics
+    /// or dhd; it runs on the 1 kHz servo thread.
+    #[arg(long, default_value = "mouse")]
+    device: hvcmm::app::live_stylus::DeviceKind,
+    /// The vendor library for --device openhaptics or dhd.
+    #[arg(long)]
+    lib: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -215,6 +222,12 @@ fn run(cli: Cli) -> Result<()> {
                 .autosave_secs
                 .filter(|s| s.is_finite() && *s >= 0.0)
                 .map(std::time::Duration::from_secs_f64),
+            live: Some(hvcmm::app::live_stylus::LiveOptions {
+                device: cli.device,
+                lib: cli.lib,
+                watch_ctrl_c: true,
+                log: true,
+            }),
         }),
         Some(Command::Demo) => run_demo(),
         Some(Command::Render {

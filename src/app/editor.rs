@@ -9,11 +9,13 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::time::Instant;
 
+use super::live_stylus::LiveStylus;
 use super::pointer::{apply_touch, aux_click_point};
 use super::recovery::{decline, AutosaveConfig, PlanAutosave};
 use super::session::Session;
 use super::stylus::{touch_along_ray, Touch};
 use crate::geometry::Units;
+use crate::haptics::Contact;
 use crate::math::{Point, Vector};
 use crate::path::workspace::{refresh_magnets, ActionError, PathWorkspace};
 use crate::path::Action;
@@ -96,6 +98,9 @@ pub struct Editor {
     pub browse_dir: PathBuf,
     /// Centres of the named buttons drawn this frame, egui points (for `--report-ui`).
     pub widgets: BTreeMap<String, [f32; 2]>,
+    /// The stylus on the live servo thread, when the window turned it on (hover, click
+    /// and the touch then come from it; see `live_stylus`).
+    pub live: Option<LiveStylus>,
     /// Bumped at every plan edit; stale check results are dropped.
     generation: u64,
     tx: Sender<Done>,
@@ -133,6 +138,7 @@ impl Editor {
             recovery_offer: None,
             browse_dir: PathBuf::from("."),
             widgets: BTreeMap::new(),
+            live: None,
             generation: 0,
             tx,
             rx,
@@ -282,7 +288,15 @@ impl Editor {
     /// Applies finished jobs and polls autosave (about once a second); call once a frame.
     pub fn tick(&mut self, now: Instant) {
         self.poll_jobs();
+        self.poll_live();
         self.poll_autosave(now, false);
+    }
+
+    /// Changes whenever the session's scene may have changed (a part or plan opened, an
+    /// edit refreshed the magnets, the pose, probe or constraint plane changed): the live
+    /// servo republishes the scene when it does.
+    pub fn scene_generation(&self) -> u64 {
+        self.generation
     }
 
     /// Applies finished jobs.
@@ -456,12 +470,18 @@ impl Editor {
     pub fn hover(&mut self, x: f64, y: f64, width: u32, height: u32) {
         let Some(s) = &self.session else { return };
         let (o, d) = self.camera.ray(x, y, width, height);
+        if self.live_active() {
+            return self.live_hover(&o, &d);
+        }
         self.touch = touch_along_ray(&s.scene, &o, &d);
         self.hover_tip = self.touch.map(|t| t.proxy);
     }
 
     /// The mouse left the viewport.
     pub fn unhover(&mut self) {
+        if self.live_active() {
+            return self.live_unhover();
+        }
         self.hover_tip = None;
         self.touch = None;
     }
@@ -473,7 +493,7 @@ impl Editor {
             self.message = format!("busy ({b})");
             return;
         }
-        let Some(s) = &mut self.session else { return };
+        let Some(s) = &self.session else { return };
         let (o, d): (Point, Vector) = self.camera.ray(x, y, width, height);
         if self.tool == Tool::Auxiliary {
             let Some(segment) = self.segment else {
@@ -486,13 +506,27 @@ impl Editor {
             }
             return;
         }
+        if self.live_active() {
+            return self.live_click(&o, &d);
+        }
         let Some(touch) = touch_along_ray(&s.scene, &o, &d) else {
             self.contact = "none";
             self.message = "the click missed the part".into();
             return;
         };
-        self.contact = touch.contact.label();
-        let outcome = s.workspace.click(&mut s.plan, &mut s.scene, &touch.contact);
+        self.capture_contact(&touch.contact);
+    }
+
+    /// Captures a measuring point at the stylus' contact (or says why not), as a click
+    /// does: the synchronous click's touch, or the live servo's press event.
+    pub fn capture_contact(&mut self, contact: &Contact) {
+        if let Some(b) = &self.busy {
+            self.message = format!("busy ({b})");
+            return;
+        }
+        let Some(s) = &mut self.session else { return };
+        self.contact = contact.label();
+        let outcome = s.workspace.click(&mut s.plan, &mut s.scene, contact);
         self.message = match outcome {
             ClickOutcome::Captured(seq) => format!("captured {}", crate::plan::label(seq)),
             ClickOutcome::Refused(why) => format!("click refused: {why}"),

@@ -4,6 +4,7 @@
 //! state with its background jobs, and the winit [`window`].
 
 pub mod editor;
+pub mod live_stylus;
 pub mod pointer;
 pub mod recovery;
 pub mod session;

@@ -1,5 +1,8 @@
 //! The application window: the winit event loop, a wgpu surface, the scene renderer under
 //! the egui panels. `--exit-after-frames N` closes it after N frames (tests, screenshots).
+//! The stylus runs on the live servo thread with the device of `--device` (see
+//! `live_stylus`); closing the window (or Ctrl-C, or an error) stops the servo, which
+//! sends zero force and releases the device.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -13,6 +16,8 @@ use winit::event_loop::{ActiveEventLoop, EventLoop};
 use winit::window::{Window, WindowId};
 
 use super::editor::Editor;
+use super::live_stylus::{LiveOptions, LiveStylus};
+use crate::live::signal::ctrl_c_pressed;
 use crate::render::offscreen::{describe_adapter, request_device};
 use crate::render::SceneRenderer;
 use crate::ui::StatusInfo;
@@ -33,6 +38,10 @@ pub struct WindowOptions {
     pub report_ui: bool,
     /// Autosave interval (default two minutes).
     pub autosave_interval: Option<std::time::Duration>,
+    /// The live servo and its device; `None`: the synchronous mouse stylus only.
+    /// With `report_ui` the servo's status is printed about once a second
+    /// (`hvcmm: status TEXT`).
+    pub live: Option<LiveOptions>,
 }
 
 struct Gfx {
@@ -119,6 +128,8 @@ struct App {
     error: Option<anyhow::Error>,
     /// What `report_ui` printed last.
     reported: (std::collections::BTreeMap<String, [i64; 2]>, String),
+    /// When `report_ui` last printed the servo status.
+    status_reported: Option<Instant>,
 }
 
 impl App {
@@ -157,6 +168,14 @@ impl App {
         let ppp = out.pixels_per_point;
         if self.opts.report_ui {
             report_ui(&self.editor, ppp, &mut self.reported);
+            let now = Instant::now();
+            let due = self
+                .status_reported
+                .is_none_or(|t| now.duration_since(t).as_secs_f64() >= 1.0);
+            if due && self.editor.live.is_some() && self.editor.session.is_some() {
+                println!("hvcmm: status {}", self.editor.servo_status());
+                self.status_reported = Some(now);
+            }
         }
         let prims = g.ctx.tessellate(out.shapes, ppp);
         // Apply the texture changes now; frees wait until this frame has been submitted
@@ -247,9 +266,29 @@ impl App {
             .exit_after_frames
             .is_some_and(|n| self.frames >= n)
         {
-            self.editor.quit_autosave();
-            el.exit();
+            self.close(el);
         }
+    }
+
+    /// Closes the window: the servo stops first (zero force), then unsaved work goes to
+    /// the recovery file.
+    fn close(&mut self, el: &ActiveEventLoop) {
+        if let Some(live) = &mut self.editor.live {
+            if let Some(r) = live.stop() {
+                println!(
+                    "hvcmm: servo {} ({}): {} ticks at {:.0} Hz, period p99 {:.0} µs, tick p99 {:.0} µs, {} overruns",
+                    r.stopped,
+                    live.options().device.name(),
+                    r.ticks,
+                    r.rate_hz(),
+                    r.timing.period.quantile(0.99),
+                    r.timing.tick.quantile(0.99),
+                    r.timing.overruns
+                );
+            }
+        }
+        self.editor.quit_autosave();
+        el.exit();
     }
 }
 
@@ -275,17 +314,22 @@ impl ApplicationHandler for App {
         let Some(g) = &mut self.gfx else { return };
         let _ = g.egui_state.on_window_event(&g.window, &event);
         match event {
-            WindowEvent::CloseRequested => {
-                self.editor.quit_autosave();
-                el.exit()
-            }
+            WindowEvent::CloseRequested => self.close(el),
             WindowEvent::Resized(size) => g.resize(size),
             WindowEvent::RedrawRequested => self.frame(el),
             _ => {}
         }
     }
 
-    fn about_to_wait(&mut self, _el: &ActiveEventLoop) {
+    fn about_to_wait(&mut self, el: &ActiveEventLoop) {
+        // The servo stopped on Ctrl-C / SIGTERM (its handler replaced the default one):
+        // the window follows.
+        if self.editor.live.as_ref().is_some_and(|l| l.options().watch_ctrl_c)
+            && ctrl_c_pressed()
+        {
+            self.close(el);
+            return;
+        }
         // Redraw continuously: the probe follows the stylus.
         if let Some(g) = &self.gfx {
             g.window.request_redraw();
@@ -324,6 +368,9 @@ fn report_ui(
 
 /// Opens the window and runs until it is closed (or `exit_after_frames`).
 pub fn run_window(opts: WindowOptions) -> Result<()> {
+    if let Some(live) = &opts.live {
+        live.validate().map_err(anyhow::Error::msg)?;
+    }
     let el = EventLoop::new().context("cannot start the window system (is DISPLAY set?)")?;
     let mut app = App {
         opts,
@@ -337,12 +384,20 @@ pub fn run_window(opts: WindowOptions) -> Result<()> {
         pending_free: Vec::new(),
         error: None,
         reported: Default::default(),
+        status_reported: None,
     };
     if let Some(i) = app.opts.autosave_interval {
         app.editor.autosave_config.interval = i;
     }
-    el.run_app(&mut app)
-        .context("the window's event loop failed")?;
+    if let Some(live) = &app.opts.live {
+        app.editor.live = Some(LiveStylus::new(live.clone()));
+    }
+    let ran = el.run_app(&mut app);
+    // However the loop ended, the servo stops here (force to zero) before any error.
+    if let Some(live) = &mut app.editor.live {
+        live.stop();
+    }
+    ran.context("the window's event loop failed")?;
     if let Some(e) = app.error {
         return Err(e);
     }

@@ -32,8 +32,10 @@ pub fn draw(ui: &mut Ui, ed: &mut Editor, view: [u32; 2], ppp: f32, status: &Sta
     Panel::bottom("status").show(ui, |ui| {
         ui.horizontal(|ui| {
             ui.label(format!(
-                "servo: mouse stylus, 1 kHz ticks per click | device: mouse | contact: {} | {} | {:.1} ms/frame",
-                ed.contact, status.adapter, status.frame_ms
+                "{} | {} | {:.1} ms/frame",
+                ed.servo_status(),
+                status.adapter,
+                status.frame_ms
             ));
             if let Some(b) = &ed.busy {
                 ui.spinner();

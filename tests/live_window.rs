@@ -1,0 +1,285 @@
+//! The window's live stylus without a window: the editor with a `LiveStylus` on the
+//! bundled sample part, polled as the window's frames poll it. With the mouse device:
+//! hovering presses the stylus where the synchronous touch does, a jump between faces
+//! ends where a fresh touch ends (the proxy is not dragged around the part), a click
+//! captures through the servo's event ring, the scene is republished after edits, and the
+//! status shows the real rate. With the DHD stub: the device's own press and button
+//! capture a point.
+
+mod live_support;
+
+use std::time::{Duration, Instant};
+
+use hvcmm::app::editor::Editor;
+use hvcmm::app::live_stylus::{DeviceKind, LiveOptions, LiveStylus};
+use hvcmm::app::session::sample_part_path;
+use hvcmm::app::stylus::{cast_tip, touch_along_ray, Touch};
+use hvcmm::device::mapping::WorkspaceMap;
+use hvcmm::geometry::pose::PartPose;
+use hvcmm::haptics::Contact;
+use hvcmm::math::Vector;
+use hvcmm::plan::capture::{capture_click, ClickOutcome};
+use hvcmm::render::shot::machine_aabb;
+use hvcmm::render::ViewPreset;
+use live_support::build_stub;
+
+/// The servo threads spin for their deadlines: one test at a time (see live_servo.rs).
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    LOCK.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+const VIEW: [u32; 2] = [800, 600];
+
+fn editor(device: DeviceKind, lib: Option<std::path::PathBuf>, preset: ViewPreset) -> Editor {
+    let mut ed = Editor::new();
+    ed.autosave_config.untitled = None;
+    ed.open_now(&sample_part_path()).unwrap();
+    ed.view(preset, VIEW[0], VIEW[1]);
+    ed.live = Some(LiveStylus::new(LiveOptions {
+        device,
+        lib,
+        watch_ctrl_c: false,
+        log: false,
+    }));
+    ed.poll_live();
+    assert!(ed.live_active(), "{:?}", ed.live.as_ref().unwrap().error());
+    ed
+}
+
+fn live(ed: &mut Editor) -> &mut LiveStylus {
+    ed.live.as_mut().unwrap()
+}
+
+/// Frames of 2 ms until the mouse stylus has arrived and the servo has ticked on it;
+/// returns the largest HIP–proxy distance seen on the way.
+fn settle(ed: &mut Editor, hover: Option<(f64, f64)>) -> f64 {
+    let t0 = Instant::now();
+    let mut lag: f64 = 0.0;
+    let mut calm = 0;
+    while calm < 10 {
+        assert!(t0.elapsed() < Duration::from_secs(5), "the stylus never settled");
+        if let Some((x, y)) = hover {
+            ed.hover(x, y, VIEW[0], VIEW[1]);
+        }
+        ed.poll_live();
+        let s = *live(ed).snapshot();
+        lag = lag.max((s.hip - s.proxy).norm());
+        calm = if live(ed).settled() { calm + 1 } else { 0 };
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    lag
+}
+
+/// The synchronous stylus' touch at a pixel.
+fn sync_touch(ed: &Editor, x: f64, y: f64) -> Option<Touch> {
+    let (o, d) = ed.camera.ray(x, y, VIEW[0], VIEW[1]);
+    touch_along_ray(&ed.session.as_ref().unwrap().scene, &o, &d)
+}
+
+fn normal(t: &Touch) -> Vector {
+    match t.contact {
+        Contact::Tip(c) => c.normal,
+        _ => Vector::zeros(),
+    }
+}
+
+#[test]
+fn hovering_presses_the_live_stylus_where_the_synchronous_touch_does() {
+    let _one = serial();
+    let mut ed = editor(DeviceKind::Mouse, None, ViewPreset::Top);
+    let bb = machine_aabb(&ed.session.as_ref().unwrap().scene);
+    let [x, y, _] = ed.camera.project(&bb.center(), VIEW[0], VIEW[1]).unwrap();
+    let want = sync_touch(&ed, x, y).expect("the centre ray hits the part");
+    settle(&mut ed, Some((x, y)));
+    let got = ed.touch.expect("the live snapshot is shown");
+    assert_eq!(got.contact.label(), "tip", "{got:?}");
+    assert!((got.hip - want.hip).norm() < 1e-9, "{got:?} vs {want:?}");
+    assert!(
+        (got.proxy - want.proxy).norm() < 0.05,
+        "{got:?} vs {want:?}"
+    );
+    // The overlay draws the probe at the live proxy, the ghost HIP inside, the force up.
+    let o = ed.overlay();
+    assert_eq!(o.ghost_hip, Some(got.hip));
+    let (at, f) = o.force.expect("a force while pressed");
+    assert_eq!(at, got.proxy);
+    assert!(f.z > 0.0, "{f}");
+    // Off the viewport: back to rest above the part, free.
+    ed.unhover();
+    settle(&mut ed, None);
+    let rest = ed.touch.unwrap();
+    assert_eq!(rest.contact, Contact::None);
+    assert!((rest.proxy - ed.rest_tip.unwrap()).norm() < 1e-9);
+    let report = live(&mut ed).stop().unwrap();
+    assert!(report.ticks > 0);
+    assert_eq!(live(&mut ed).snapshot().force, Vector::zeros());
+}
+
+#[test]
+fn jumps_between_faces_end_where_a_fresh_touch_ends() {
+    let _one = serial();
+    let mut ed = editor(DeviceKind::Mouse, None, ViewPreset::Iso);
+    // Pixels over the part, classified by the face the synchronous touch lands on.
+    let (mut high, mut low, mut side) = (None, None, None);
+    let bb = machine_aabb(&ed.session.as_ref().unwrap().scene);
+    for i in 0..40 {
+        for j in 0..30 {
+            let (x, y) = (
+                VIEW[0] as f64 * (i as f64 + 0.5) / 40.0,
+                VIEW[1] as f64 * (j as f64 + 0.5) / 30.0,
+            );
+            let Some(t) = sync_touch(&ed, x, y) else {
+                continue;
+            };
+            let n = normal(&t);
+            if n.z > 0.99 && t.proxy.z > bb.max.z {
+                high.get_or_insert((x, y, t));
+            } else if n.z > 0.99 {
+                low.get_or_insert((x, y, t));
+            } else if n.z.abs() < 0.01 && n.norm() > 0.5 {
+                side = Some((x, y, t));
+            }
+        }
+    }
+    let picks = [high, low, side].map(|p| p.expect("high top, low top and a side face"));
+    // Far apart, different faces, both ways and back through a rest.
+    let order = [0usize, 2, 1, 0, 1, 2];
+    for (k, &p) in order.iter().enumerate() {
+        let (x, y, want) = picks[p];
+        if k == 4 {
+            ed.unhover();
+            settle(&mut ed, None);
+        }
+        let lag = settle(&mut ed, Some((x, y)));
+        let got = ed.touch.unwrap();
+        assert_eq!(got.contact.label(), "tip", "step {k}: {got:?}");
+        let miss = (got.proxy - want.proxy).norm();
+        assert!(miss < 0.05, "step {k} to {p}: proxy {miss} mm from the fresh touch");
+        // Led through free space, the proxy kept up with the HIP: it was never dragged
+        // behind a wall (that leaves the HIP millimetres inside the part).
+        assert!(lag < 0.5, "step {k}: the HIP was {lag} mm from the proxy");
+    }
+}
+
+#[test]
+fn a_click_captures_through_the_event_ring_like_the_synchronous_click() {
+    let _one = serial();
+    let mut ed = editor(DeviceKind::Mouse, None, ViewPreset::Iso);
+    let bb = machine_aabb(&ed.session.as_ref().unwrap().scene);
+    let [x, y, _] = ed.camera.project(&bb.center(), VIEW[0], VIEW[1]).unwrap();
+    let want = sync_touch(&ed, x, y).unwrap();
+    let mut scratch = ed.session.as_ref().unwrap().plan.clone();
+    assert_eq!(
+        capture_click(&mut scratch, &want.contact),
+        ClickOutcome::Captured(1)
+    );
+    // Click without hovering first: the stylus travels there, then presses.
+    ed.click(x, y, VIEW[0], VIEW[1]);
+    assert!(ed.session.as_ref().unwrap().plan.points.is_empty(), "not yet");
+    let t0 = Instant::now();
+    while !ed.message.contains("captured") {
+        assert!(t0.elapsed() < Duration::from_secs(3), "{}", ed.message);
+        ed.poll_live();
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert_eq!(ed.message, "captured MP001");
+    assert_eq!(ed.contact, "tip");
+    let s = ed.session.as_ref().unwrap();
+    let (mp, sync_mp) = (&s.plan.points[0], &scratch.points[0]);
+    assert!((mp.point - sync_mp.point).norm() < 0.05, "{mp:?} vs {sync_mp:?}");
+    assert!((mp.normal - sync_mp.normal).norm() < 1e-6);
+    // The capture refreshed the magnets: the servo got the new scene.
+    settle(&mut ed, None);
+    let magnets = ed.session.as_ref().unwrap().scene.magnetic_points.len();
+    assert!(magnets > 0);
+    let published = live(&mut ed).servo_mut().unwrap().scenes().current();
+    assert_eq!(published.magnetic_points.len(), magnets);
+    // A ray past the part: the same message as the synchronous click, nothing pressed.
+    ed.click(2.0, 2.0, VIEW[0], VIEW[1]);
+    assert_eq!(ed.message, "the click missed the part");
+    settle(&mut ed, None);
+    assert_eq!(ed.session.as_ref().unwrap().plan.points.len(), 1);
+}
+
+#[test]
+fn a_pose_change_restarts_the_stylus_at_rest_and_the_status_shows_the_rate() {
+    let _one = serial();
+    let mut ed = editor(DeviceKind::Mouse, None, ViewPreset::Top);
+    let bb = machine_aabb(&ed.session.as_ref().unwrap().scene);
+    let [x, y, _] = ed.camera.project(&bb.center(), VIEW[0], VIEW[1]).unwrap();
+    settle(&mut ed, Some((x, y)));
+    assert_eq!(ed.touch.unwrap().contact.label(), "tip");
+    // Turn the part a quarter round: the proxy would be left inside it; it restarts at
+    // the rest point and a new hover touches the turned part like a fresh touch.
+    let s = ed.session.as_mut().unwrap();
+    s.set_pose(PartPose {
+        rotation: Vector::new(0.0, 0.0, 90.0),
+        ..Default::default()
+    });
+    ed.plan_edited();
+    let rest = ed.rest_tip.unwrap();
+    settle(&mut ed, None);
+    let published = live(&mut ed).servo_mut().unwrap().scenes().current();
+    assert_eq!(
+        published.part_pose,
+        ed.session.as_ref().unwrap().scene.part_pose
+    );
+    ed.view(ViewPreset::Top, VIEW[0], VIEW[1]);
+    let [x, y, _] = ed.camera.project(&bb.center(), VIEW[0], VIEW[1]).unwrap();
+    let want = sync_touch(&ed, x, y).unwrap();
+    settle(&mut ed, Some((x, y)));
+    let got = ed.touch.unwrap();
+    assert!((got.proxy - want.proxy).norm() < 0.05, "{got:?} vs {want:?}");
+    assert!(rest.z > got.proxy.z);
+    // More than a second in: the status has a closed window with the real rate.
+    std::thread::sleep(Duration::from_millis(1200));
+    ed.poll_live();
+    let st = live(&mut ed).status().unwrap();
+    assert!(st.running && st.sampled);
+    assert_eq!(st.device, "mouse");
+    // 1 kHz nominal; a loaded 2-core machine without real-time priority loses some ticks
+    assert!(st.rate_hz > 500.0 && st.rate_hz < 1100.0, "{st:?}");
+    assert!(st.jitter_us >= 0.0 && st.tick_p99_us > 0.0, "{st:?}");
+    let line = ed.servo_status();
+    assert!(line.contains("device: mouse"), "{line}");
+    assert!(line.contains(&format!("servo {:.0} Hz", st.rate_hz)) || line.contains(" Hz"));
+}
+
+#[test]
+fn a_dhd_device_drives_the_stylus_and_its_button_captures() {
+    let _one = serial();
+    let stub = build_stub("dhd_stub.c", "libdhd.so");
+    let mut ed = editor(DeviceKind::Dhd, Some(stub.path.clone()), ViewPreset::Iso);
+    // The device's origin is the editor's rest point above the part; press straight down
+    // to 0.5 mm past where the tip first touches below it, then hold the button.
+    let rest = ed.rest_tip.unwrap();
+    let scene = &ed.session.as_ref().unwrap().scene;
+    let (tip, _) = cast_tip(scene, &rest, &-Vector::z(), 1e3).expect("part below the rest");
+    let down = Vector::new(0.0, 0.0, tip.z - 0.5 - rest.z);
+    let d = WorkspaceMap::dhd(rest.coords).force_to_device(&down) / 1000.0;
+    stub.set_motion([0.0; 3], [d.x, d.y, d.z], 300);
+    stub.set_buttons(600, 700, 1);
+    let t0 = Instant::now();
+    while !ed.message.contains("captured") {
+        assert!(t0.elapsed() < Duration::from_secs(5), "{}", ed.message);
+        ed.poll_live();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let s = ed.session.as_ref().unwrap();
+    let mp = &s.plan.points[0];
+    let want = s.scene.part_pose_inv * (tip - Vector::z() * s.scene.assembly.tip_radius());
+    assert!((mp.point - want).norm() < 0.05, "{mp:?} vs {want}");
+    let shown = ed.touch.unwrap();
+    assert!(shown.hip.z < shown.proxy.z, "pressed in: {shown:?}");
+    let line = ed.servo_status();
+    assert!(line.contains("device: dhd") && line.contains("contact: tip"), "{line}");
+    // Hover moves nothing for a real device; stopping sends zero force.
+    let before = ed.touch.unwrap().hip;
+    ed.hover(5.0, 5.0, VIEW[0], VIEW[1]);
+    ed.poll_live();
+    assert!((ed.touch.unwrap().hip - before).norm() < 1e-6);
+    live(&mut ed).stop().unwrap();
+    let last = stub.forces().last().unwrap().2;
+    assert_eq!(last, [0.0; 3], "zero force at the end");
+}
