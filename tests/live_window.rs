@@ -58,7 +58,10 @@ fn settle(ed: &mut Editor, hover: Option<(f64, f64)>) -> f64 {
     let mut lag: f64 = 0.0;
     let mut calm = 0;
     while calm < 10 {
-        assert!(t0.elapsed() < Duration::from_secs(5), "the stylus never settled");
+        assert!(
+            t0.elapsed() < Duration::from_secs(5),
+            "the stylus never settled"
+        );
         if let Some((x, y)) = hover {
             ed.hover(x, y, VIEW[0], VIEW[1]);
         }
@@ -155,7 +158,10 @@ fn jumps_between_faces_end_where_a_fresh_touch_ends() {
         let got = ed.touch.unwrap();
         assert_eq!(got.contact.label(), "tip", "step {k}: {got:?}");
         let miss = (got.proxy - want.proxy).norm();
-        assert!(miss < 0.05, "step {k} to {p}: proxy {miss} mm from the fresh touch");
+        assert!(
+            miss < 0.05,
+            "step {k} to {p}: proxy {miss} mm from the fresh touch"
+        );
         // Led through free space, the proxy kept up with the HIP: it was never dragged
         // behind a wall (that leaves the HIP millimetres inside the part).
         assert!(lag < 0.5, "step {k}: the HIP was {lag} mm from the proxy");
@@ -176,7 +182,10 @@ fn a_click_captures_through_the_event_ring_like_the_synchronous_click() {
     );
     // Click without hovering first: the stylus travels there, then presses.
     ed.click(x, y, VIEW[0], VIEW[1]);
-    assert!(ed.session.as_ref().unwrap().plan.points.is_empty(), "not yet");
+    assert!(
+        ed.session.as_ref().unwrap().plan.points.is_empty(),
+        "not yet"
+    );
     let t0 = Instant::now();
     while !ed.message.contains("captured") {
         assert!(t0.elapsed() < Duration::from_secs(3), "{}", ed.message);
@@ -187,7 +196,10 @@ fn a_click_captures_through_the_event_ring_like_the_synchronous_click() {
     assert_eq!(ed.contact, "tip");
     let s = ed.session.as_ref().unwrap();
     let (mp, sync_mp) = (&s.plan.points[0], &scratch.points[0]);
-    assert!((mp.point - sync_mp.point).norm() < 0.05, "{mp:?} vs {sync_mp:?}");
+    assert!(
+        (mp.point - sync_mp.point).norm() < 0.05,
+        "{mp:?} vs {sync_mp:?}"
+    );
     assert!((mp.normal - sync_mp.normal).norm() < 1e-6);
     // The capture refreshed the magnets: the servo got the new scene.
     settle(&mut ed, None);
@@ -230,7 +242,10 @@ fn a_pose_change_restarts_the_stylus_at_rest_and_the_status_shows_the_rate() {
     let want = sync_touch(&ed, x, y).unwrap();
     settle(&mut ed, Some((x, y)));
     let got = ed.touch.unwrap();
-    assert!((got.proxy - want.proxy).norm() < 0.05, "{got:?} vs {want:?}");
+    assert!(
+        (got.proxy - want.proxy).norm() < 0.05,
+        "{got:?} vs {want:?}"
+    );
     assert!(rest.z > got.proxy.z);
     // More than a second in: the status has a closed window with the real rate.
     std::thread::sleep(Duration::from_millis(1200));
@@ -273,7 +288,10 @@ fn a_dhd_device_drives_the_stylus_and_its_button_captures() {
     let shown = ed.touch.unwrap();
     assert!(shown.hip.z < shown.proxy.z, "pressed in: {shown:?}");
     let line = ed.servo_status();
-    assert!(line.contains("device: dhd") && line.contains("contact: tip"), "{line}");
+    assert!(
+        line.contains("device: dhd") && line.contains("contact: tip"),
+        "{line}"
+    );
     // Hover moves nothing for a real device; stopping sends zero force.
     let before = ed.touch.unwrap().hip;
     ed.hover(5.0, 5.0, VIEW[0], VIEW[1]);

@@ -1,8 +1,11 @@
 //! The real application under Xvfb: `hvcmm --exit-after-frames N` opens its window on the
 //! bundled sample part; once it reports ready, the X screen is captured with ImageMagick's
-//! `import` and the part must show where the camera projects it. Skips with a note when
-//! Xvfb or `import` is missing, unless HVCMM_REQUIRE_GPU is set.
+//! `import` and the part must show where the camera projects it. A second run drives the
+//! servo with the DHD stub (`--device dhd --lib STUB`) and reads the status bar's servo
+//! line (`--report-ui` prints it as `hvcmm: status ...`). Skips with a note when Xvfb or
+//! `import` is missing, unless HVCMM_REQUIRE_GPU is set.
 
+mod live_support;
 mod xvfb_support;
 
 use std::io::{BufRead, BufReader};
@@ -25,28 +28,22 @@ fn read_png(path: &Path) -> (u32, u32, Vec<u8>, usize) {
     (info.width, info.height, buf, channels)
 }
 
-#[test]
-fn the_window_opens_on_the_sample_part_and_shows_it() {
-    let required = std::env::var_os("HVCMM_REQUIRE_GPU").is_some();
-    if !(have("Xvfb") && have("import")) {
-        assert!(
-            !required,
-            "HVCMM_REQUIRE_GPU is set but Xvfb or import is missing"
-        );
-        eprintln!("note: window test skipped: Xvfb and ImageMagick's import are needed");
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
-    let xvfb = xvfb_support::start_xvfb(dir.path(), 50, "1600x1000x24");
-    let display = xvfb.name.clone();
-    let runtime = xvfb.runtime.clone();
+/// Starts `hvcmm ARGS --exit-after-frames 100000` on `display`; its stdout lines arrive on
+/// the receiver.
+fn start_app(
+    display: &str,
+    runtime: &Path,
+    dir: &Path,
+    args: &[&str],
+) -> (Reap, std::sync::mpsc::Receiver<String>) {
     let mut app = Reap(
         Command::new(env!("CARGO_BIN_EXE_hvcmm"))
             .args(["--exit-after-frames", "100000"])
-            .env("DISPLAY", &display)
-            .env("XDG_RUNTIME_DIR", &runtime)
+            .args(args)
+            .env("DISPLAY", display)
+            .env("XDG_RUNTIME_DIR", runtime)
             // Autosave of the untitled plan goes to the test's folder, not the user's.
-            .env("XDG_STATE_HOME", dir.path().join("state"))
+            .env("XDG_STATE_HOME", dir.join("state"))
             .env(
                 "WGPU_BACKEND",
                 std::env::var("WGPU_BACKEND").unwrap_or("vulkan".into()),
@@ -63,6 +60,45 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
             let _ = tx.send(line);
         }
     });
+    (app, rx)
+}
+
+/// The app's stderr after killing it, for a failure message.
+fn stderr_of(app: &mut Reap) -> String {
+    let _ = app.0.kill();
+    let mut err = String::new();
+    if let Some(mut e) = app.0.stderr.take() {
+        use std::io::Read;
+        let _ = e.read_to_string(&mut err);
+    }
+    err
+}
+
+/// Whether the window tests can run here (else a note, or a failure when required).
+fn can_run() -> bool {
+    let required = std::env::var_os("HVCMM_REQUIRE_GPU").is_some();
+    if !(have("Xvfb") && have("import")) {
+        assert!(
+            !required,
+            "HVCMM_REQUIRE_GPU is set but Xvfb or import is missing"
+        );
+        eprintln!("note: window test skipped: Xvfb and ImageMagick's import are needed");
+        return false;
+    }
+    true
+}
+
+#[test]
+fn the_window_opens_on_the_sample_part_and_shows_it() {
+    let required = std::env::var_os("HVCMM_REQUIRE_GPU").is_some();
+    if !can_run() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let xvfb = xvfb_support::start_xvfb(dir.path(), 50, "1600x1000x24");
+    let display = xvfb.name.clone();
+    let runtime = xvfb.runtime.clone();
+    let (mut app, rx) = start_app(&display, &runtime, dir.path(), &[]);
     let ready = loop {
         match rx.recv_timeout(Duration::from_secs(120)) {
             Ok(line) if line.contains("window ready") => break Some(line),
@@ -71,12 +107,7 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
         }
     };
     let Some(ready) = ready else {
-        let _ = app.0.kill();
-        let mut err = String::new();
-        if let Some(mut e) = app.0.stderr.take() {
-            use std::io::Read;
-            let _ = e.read_to_string(&mut err);
-        }
+        let err = stderr_of(&mut app);
         if !required && (err.contains("adapter") || err.contains("surface")) {
             eprintln!("note: window test skipped, no adapter for the window: {err}");
             return;
@@ -122,4 +153,73 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
     // The window's top-right corner: background or the dark table, not the part.
     let (r, g, b) = pixel(wx + w as i64 - 3, wy + 5);
     assert!(r < 110 && g < 110 && b < 120, "corner {r},{g},{b}");
+}
+
+#[test]
+fn the_window_runs_the_servo_on_the_dhd_stub_and_shows_its_status() {
+    let required = std::env::var_os("HVCMM_REQUIRE_GPU").is_some();
+    if !can_run() {
+        return;
+    }
+    let stub = live_support::build_stub("dhd_stub.c", "libdhd.so");
+    let lib = stub.path.display().to_string();
+    let dir = tempfile::tempdir().unwrap();
+    let xvfb = xvfb_support::start_xvfb(dir.path(), 50, "1280x800x24");
+    let (mut app, rx) = start_app(
+        &xvfb.name,
+        &xvfb.runtime,
+        dir.path(),
+        &[
+            "--device",
+            "dhd",
+            "--lib",
+            &lib,
+            "--report-ui",
+            "--size",
+            "1000x700",
+        ],
+    );
+    // "hvcmm: status servo 998 Hz, jitter .. | device: dhd | contact: none | force: armed"
+    let rate = |line: &str| -> Option<f64> {
+        let rest = line.strip_prefix("hvcmm: status servo ")?;
+        rest.split(' ').next()?.parse().ok()
+    };
+    let t0 = std::time::Instant::now();
+    let mut lines = Vec::new();
+    let status = loop {
+        let left = Duration::from_secs(120).saturating_sub(t0.elapsed());
+        match rx.recv_timeout(left) {
+            Ok(line) => {
+                let found = line.contains("device: dhd") && rate(&line).is_some_and(|r| r > 100.0);
+                lines.push(line);
+                if found {
+                    break lines.last().cloned();
+                }
+            }
+            Err(_) => break None,
+        }
+    };
+    let Some(status) = status else {
+        let err = stderr_of(&mut app);
+        if !required && (err.contains("adapter") || err.contains("surface")) {
+            eprintln!("note: window test skipped, no adapter for the window: {err}");
+            return;
+        }
+        panic!("no servo status with a rate: {lines:?}\n{err}");
+    };
+    // The stub sits still at the device origin, above the part: free, and a servo rate
+    // near 1 kHz (a loaded machine loses some ticks; nowhere near 10 kHz).
+    let hz = rate(&status).unwrap();
+    assert!(hz > 100.0 && hz < 1500.0, "{status}");
+    assert!(status.contains("contact: none"), "{status}");
+    assert!(
+        status.contains("jitter") && status.contains("force: "),
+        "{status}"
+    );
+    assert!(
+        !lines
+            .iter()
+            .any(|l| l.contains("servo: ") && l.contains("cannot")),
+        "{lines:?}"
+    );
 }

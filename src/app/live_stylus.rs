@@ -233,7 +233,8 @@ impl LiveStylus {
     pub fn stop(&mut self) -> Option<ServoReport> {
         let report = self.servo.take().map(LiveServo::stop);
         if let Some(r) = &report {
-            self.error.get_or_insert_with(|| format!("stopped: {}", r.stopped));
+            self.error
+                .get_or_insert_with(|| format!("stopped: {}", r.stopped));
             self.report = Some(r.clone());
         }
         self.mouse = None;
@@ -278,8 +279,7 @@ impl LiveStylus {
         let (Some(m), Some(servo)) = (&mut self.mouse, &self.servo) else {
             return;
         };
-        if m.control.force().path_done != m.control.path_id() || matches!(m.click, Click::Held(_))
-        {
+        if m.control.force().path_done != m.control.path_id() || matches!(m.click, Click::Held(_)) {
             return;
         }
         if let Some(w) = m.wanted.take() {
@@ -304,9 +304,18 @@ impl LiveStylus {
         let (Some(m), Some(servo)) = (&mut self.mouse, &self.servo) else {
             return;
         };
-        m.control.travel(&[Waypoint { at: rest, speed: 0.0 }]);
+        m.control.travel(&[Waypoint {
+            at: rest,
+            speed: 0.0,
+        }]);
         servo.reset_proxy();
         m.at = Target::Rest(rest);
+        // Targets and clicks aimed at the old geometry are void; the next hover asks anew.
+        m.wanted = None;
+        if m.click != Click::Idle {
+            m.control.set_buttons(0);
+            m.click = Click::Idle;
+        }
     }
 }
 
@@ -504,7 +513,10 @@ mod tests {
         for k in [DeviceKind::Mouse, DeviceKind::OpenHaptics, DeviceKind::Dhd] {
             assert_eq!(k.name().parse::<DeviceKind>(), Ok(k));
         }
-        assert!("falcon".parse::<DeviceKind>().unwrap_err().contains("falcon"));
+        assert!("falcon"
+            .parse::<DeviceKind>()
+            .unwrap_err()
+            .contains("falcon"));
         let bad = LiveOptions {
             lib: Some("libdhd.so".into()),
             ..Default::default()
@@ -515,7 +527,10 @@ mod tests {
             ..bad
         };
         assert!(dhd.validate().is_ok());
-        assert_eq!(dhd.config().realtime_priority, LiveConfig::default().realtime_priority);
+        assert_eq!(
+            dhd.config().realtime_priority,
+            LiveConfig::default().realtime_priority
+        );
         let mouse = LiveOptions::default().config();
         assert_eq!(mouse.realtime_priority, None);
         assert!(!mouse.watch_ctrl_c);

@@ -324,7 +324,11 @@ impl ApplicationHandler for App {
     fn about_to_wait(&mut self, el: &ActiveEventLoop) {
         // The servo stopped on Ctrl-C / SIGTERM (its handler replaced the default one):
         // the window follows.
-        if self.editor.live.as_ref().is_some_and(|l| l.options().watch_ctrl_c)
+        if self
+            .editor
+            .live
+            .as_ref()
+            .is_some_and(|l| l.options().watch_ctrl_c)
             && ctrl_c_pressed()
         {
             self.close(el);

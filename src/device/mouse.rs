@@ -48,7 +48,10 @@ impl MouseInput {
             hip,
             buttons: 0,
             path_id: 0,
-            path: [Waypoint { at: hip, speed: 0.0 }; MAX_WAYPOINTS],
+            path: [Waypoint {
+                at: hip,
+                speed: 0.0,
+            }; MAX_WAYPOINTS],
             path_len: 0,
         }
     }
@@ -205,7 +208,9 @@ impl MouseControl {
     /// last. Returns the path's id ([`MouseFeedback::path_done`] says when it has been
     /// played), or `None` for an empty path.
     pub fn travel(&mut self, waypoints: &[Waypoint]) -> Option<u64> {
-        let last = waypoints.get(..MAX_WAYPOINTS.min(waypoints.len()))?.last()?;
+        let last = waypoints
+            .get(..MAX_WAYPOINTS.min(waypoints.len()))?
+            .last()?;
         let n = waypoints.len().min(MAX_WAYPOINTS);
         self.state.path[..n].copy_from_slice(&waypoints[..n]);
         self.state.path_len = n;
@@ -438,7 +443,10 @@ mod tests {
             dev.send_force(Vector::zeros()).unwrap();
             reads += 1;
             let step = (s.position - prev).norm();
-            assert!(step <= 2000.0 * MAX_STEP_S + 1e-9, "read {reads}: {step} mm");
+            assert!(
+                step <= 2000.0 * MAX_STEP_S + 1e-9,
+                "read {reads}: {step} mm"
+            );
             assert!(to_polyline(&s.position, &corners) < 1e-9, "{}", s.position);
             prev = s.position;
             let done = ctl.force().path_done == id;

@@ -308,7 +308,10 @@ mod tests {
                 if n - rank < TOP_K {
                     assert_eq!(got, exact, "n {n} q {q}");
                 } else {
-                    assert!(got >= exact, "n {n} q {q}: {got} is not an upper bound of {exact}");
+                    assert!(
+                        got >= exact,
+                        "n {n} q {q}: {got} is not an upper bound of {exact}"
+                    );
                 }
             }
             assert_eq!(top.max(), *v.last().unwrap());
@@ -330,8 +333,7 @@ mod tests {
                 1000.0
             };
             t += p * 1e-6;
-            if let Some(s) = w.record(t, (k > 0).then_some(p), 40.0 + (k % 10) as f64, p > 2000.0)
-            {
+            if let Some(s) = w.record(t, (k > 0).then_some(p), 40.0 + (k % 10) as f64, p > 2000.0) {
                 closed.push(s);
             }
         }
@@ -340,8 +342,14 @@ mod tests {
             assert!((s.rate_hz - s.count as f64 / s.seconds).abs() < 1e-9);
             assert!(s.seconds >= 1.0 && s.seconds < 1.01, "{s:?}");
             // ~1% of the periods are 3 ms: p99 sits on 1 or 3 ms, the mean a bit over 1 ms
-            assert!(s.period_p99_us == 3000.0 || s.period_p99_us == 1000.0, "{s:?}");
-            assert!(s.period_mean_us > 1000.0 && s.period_mean_us < 1100.0, "{s:?}");
+            assert!(
+                s.period_p99_us == 3000.0 || s.period_p99_us == 1000.0,
+                "{s:?}"
+            );
+            assert!(
+                s.period_mean_us > 1000.0 && s.period_mean_us < 1100.0,
+                "{s:?}"
+            );
             assert_eq!(s.tick_max_us, 49.0);
         }
         assert_eq!(closed[0].period_max_us, 3000.0);

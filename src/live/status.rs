@@ -114,12 +114,7 @@ impl LiveServo {
     /// The servo's status now (reads the latest snapshot).
     pub fn status(&mut self) -> LiveStatus {
         let snap = self.snapshot();
-        LiveStatus::from_snapshot(
-            &self.device_name().to_string(),
-            self.period(),
-            &snap,
-            self.is_running(),
-        )
+        LiveStatus::from_snapshot(self.device_name(), self.period(), &snap, self.is_running())
     }
 }
 
@@ -164,14 +159,19 @@ mod tests {
             tip: None,
         };
         let s = LiveStatus::from_snapshot("dhd", Duration::from_millis(1), &snap, true);
-        assert_eq!((s.rate_hz, s.jitter_us, s.tick_p99_us), (990.0, 180.0, 42.0));
+        assert_eq!(
+            (s.rate_hz, s.jitter_us, s.tick_p99_us),
+            (990.0, 180.0, 42.0)
+        );
         let text = s.to_string();
         assert_eq!(
             text,
             "servo 990 Hz, jitter 180 µs, tick p99 42 µs | device: dhd | contact: invalid (stylus on part) | force: tripped (overrun)"
         );
         let stopped = LiveStatus::from_snapshot("dhd", Duration::from_millis(1), &snap, false);
-        assert!(stopped.to_string().starts_with("servo stopped | device: dhd"));
+        assert!(stopped
+            .to_string()
+            .starts_with("servo stopped | device: dhd"));
         assert!(stopped.to_string().ends_with("force: off"));
     }
 }

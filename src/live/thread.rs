@@ -481,7 +481,10 @@ impl Loop {
             if over {
                 self.stats.overruns += 1;
             }
-            if let Some(w) = self.window.record(now, period_us, work.as_secs_f64() * 1e6, over) {
+            if let Some(w) = self
+                .window
+                .record(now, period_us, work.as_secs_f64() * 1e6, over)
+            {
                 window = w;
             }
             self.ticks += 1;

@@ -176,7 +176,9 @@ pub fn plan_route(scene: &HapticScene, from: &Target, to: &Target, eye: &Point) 
     let bb = machine_aabb(scene);
     let c = bb.center();
     let radius = bb.extents().norm() * 0.5 + scene.assembly.tip_radius() + PLANE_CLEARANCE;
-    let n = (c - eye).try_normalize(1e-9).unwrap_or_else(|| -Vector::z());
+    let n = (c - eye)
+        .try_normalize(1e-9)
+        .unwrap_or_else(|| -Vector::z());
     let p0 = c - n * radius;
     let (a, b) = (on_plane(from, &p0, &n), on_plane(to, &p0, &n));
     let legs = [exit, a, b, entry];
@@ -292,6 +294,10 @@ mod tests {
         );
         // The sweep itself: into the part is blocked, above it free.
         assert!(!segment_free(scene, &down.lift(), &inside.hip()));
-        assert!(segment_free(scene, &down.lift(), &(down.lift() + Vector::z() * 50.0)));
+        assert!(segment_free(
+            scene,
+            &down.lift(),
+            &(down.lift() + Vector::z() * 50.0)
+        ));
     }
 }
