@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::time::Instant;
 
+use super::live_stylus::LiveStylus;
 use super::pointer::{apply_touch, aux_click_point};
 use super::recovery::{decline, AutosaveConfig, PlanAutosave};
 use super::session::Session;
@@ -16,6 +17,7 @@ use super::simulate::SimState;
 use super::stylus::{touch_along_ray, Touch};
 use super::teach_drive::TeachState;
 use crate::geometry::Units;
+use crate::haptics::Contact;
 use crate::math::{Point, Vector};
 use crate::path::workspace::{refresh_magnets, ActionError, PathWorkspace};
 use crate::path::Action;
@@ -108,6 +110,9 @@ pub struct Editor {
     /// The mouse teach pendant and the simulated CMM run (src/app/teach_drive.rs, simulate.rs).
     pub teach: TeachState,
     pub sim: SimState,
+    /// The stylus on the live servo thread, when the window turned it on (hover, click
+    /// and the touch then come from it; see `live_stylus`).
+    pub live: Option<LiveStylus>,
     /// Bumped at every plan edit; stale check results are dropped.
     generation: u64,
     tx: Sender<Done>,
@@ -151,6 +156,7 @@ impl Editor {
             widgets: BTreeMap::new(),
             teach: TeachState::default(),
             sim: SimState::default(),
+            live: None,
             generation: 0,
             tx,
             rx,
@@ -304,7 +310,15 @@ impl Editor {
         self.poll_jobs();
         self.advance_teach();
         self.advance_sim(now);
+        self.poll_live();
         self.poll_autosave(now, false);
+    }
+
+    /// Changes whenever the session's scene may have changed (a part or plan opened, an
+    /// edit refreshed the magnets, the pose, probe or constraint plane changed): the live
+    /// servo republishes the scene when it does.
+    pub fn scene_generation(&self) -> u64 {
+        self.generation
     }
 
     /// Applies finished jobs.
@@ -483,12 +497,18 @@ impl Editor {
         }
         let Some(s) = &self.session else { return };
         let (o, d) = self.camera.ray(x, y, width, height);
+        if self.live_active() {
+            return self.live_hover(&o, &d);
+        }
         self.touch = touch_along_ray(&s.scene, &o, &d);
         self.hover_tip = self.touch.map(|t| t.proxy);
     }
 
     /// The mouse left the viewport.
     pub fn unhover(&mut self) {
+        if self.live_active() {
+            return self.live_unhover();
+        }
         self.hover_tip = None;
         self.touch = None;
     }
@@ -505,7 +525,7 @@ impl Editor {
                 "teaching: move the mouse to the segment's other end, or End teach".into();
             return;
         }
-        let Some(s) = &mut self.session else { return };
+        let Some(s) = &self.session else { return };
         let (o, d): (Point, Vector) = self.camera.ray(x, y, width, height);
         if self.tool == Tool::Auxiliary {
             let Some(segment) = self.segment else {
@@ -518,13 +538,27 @@ impl Editor {
             }
             return;
         }
+        if self.live_active() {
+            return self.live_click(&o, &d);
+        }
         let Some(touch) = touch_along_ray(&s.scene, &o, &d) else {
             self.contact = "none";
             self.message = "the click missed the part".into();
             return;
         };
-        self.contact = touch.contact.label();
-        let outcome = s.workspace.click(&mut s.plan, &mut s.scene, &touch.contact);
+        self.capture_contact(&touch.contact);
+    }
+
+    /// Captures a measuring point at the stylus' contact (or says why not), as a click
+    /// does: the synchronous click's touch, or the live servo's press event.
+    pub fn capture_contact(&mut self, contact: &Contact) {
+        if let Some(b) = &self.busy {
+            self.message = format!("busy ({b})");
+            return;
+        }
+        let Some(s) = &mut self.session else { return };
+        self.contact = contact.label();
+        let outcome = s.workspace.click(&mut s.plan, &mut s.scene, contact);
         self.message = match outcome {
             ClickOutcome::Captured(seq) => format!("captured {}", crate::plan::label(seq)),
             ClickOutcome::Refused(why) => format!("click refused: {why}"),

@@ -5,6 +5,7 @@
 //! simulated CMM run ([`simulate`]) and the winit [`window`].
 
 pub mod editor;
+pub mod live_stylus;
 pub mod pointer;
 pub mod recovery;
 pub mod session;
