@@ -4,7 +4,7 @@
 //! ends where a fresh touch ends (the proxy is not dragged around the part), a click
 //! captures through the servo's event ring, the scene is republished after edits, and the
 //! status shows the real rate. With the DHD stub: the device's own press and button
-//! capture a point.
+//! capture a point, and the device's motion teaches a guiding segment.
 
 mod live_support;
 
@@ -18,6 +18,7 @@ use hvcmm::device::mapping::WorkspaceMap;
 use hvcmm::geometry::pose::PartPose;
 use hvcmm::haptics::Contact;
 use hvcmm::math::Vector;
+use hvcmm::path::Action;
 use hvcmm::plan::capture::{capture_click, ClickOutcome};
 use hvcmm::render::shot::machine_aabb;
 use hvcmm::render::ViewPreset;
@@ -300,4 +301,81 @@ fn a_dhd_device_drives_the_stylus_and_its_button_captures() {
     live(&mut ed).stop().unwrap();
     let last = stub.forces().last().unwrap().2;
     assert_eq!(last, [0.0; 3], "zero force at the end");
+}
+
+#[test]
+fn a_dhd_device_teaches_a_path_the_drive_resamples_at_1_khz() {
+    let _one = serial();
+    let stub = build_stub("dhd_stub.c", "libdhd.so");
+    let mut ed = editor(DeviceKind::Dhd, Some(stub.path.clone()), ViewPreset::Iso);
+    let rest = ed.rest_tip.unwrap();
+    // Two MPs on the same step (the block is extruded along y), 5 mm approach, linked.
+    {
+        let s = ed.session.as_mut().unwrap();
+        let r = s.scene.assembly.tip_radius();
+        for dy in [-15.0, 15.0] {
+            let above = rest + Vector::new(-25.0, dy, 0.0);
+            let (tip, _) = cast_tip(&s.scene, &above, &-Vector::z(), 1e3).expect("part below");
+            let mp = s.scene.part_pose_inv * (tip - Vector::z() * r);
+            s.plan.add_measuring_point(mp, Vector::z()).unwrap();
+        }
+    }
+    ed.action(Action::LinkPath);
+    let (op1, op2) = {
+        let s = ed.session.as_ref().unwrap();
+        let pose = s.scene.part_pose;
+        (
+            pose * s.plan.points[0].offset_point,
+            pose * s.plan.points[1].offset_point,
+        )
+    };
+    // The device: from 15 mm above OP1 straight to OP2 over 3 s (device frame, metres).
+    let map = WorkspaceMap::dhd(rest.coords);
+    let a = op1 + Vector::z() * 15.0;
+    let dev = |p: hvcmm::math::Point| {
+        let d = map.force_to_device(&(p - rest)) / 1000.0;
+        [d.x, d.y, d.z]
+    };
+    stub.set_motion(dev(a), dev(op2), 3000);
+    ed.segment = Some(1);
+    ed.begin_teach();
+    assert!(ed.teaching(), "{}", ed.message);
+    let t0 = Instant::now();
+    // The device positions the frames saw: the drive's successive targets.
+    let mut seen = vec![op1];
+    while ed.teaching() {
+        assert!(t0.elapsed() < Duration::from_secs(10), "{}", ed.message);
+        ed.tick(Instant::now());
+        seen.push(live(&mut ed).snapshot().hip);
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let s = ed.session.as_ref().unwrap();
+    let via: Vec<_> = s.plan.legs[0]
+        .via
+        .iter()
+        .map(|p| s.scene.part_pose * p.at)
+        .collect();
+    assert!(!via.is_empty(), "{}", ed.message);
+    assert!(s.plan.legs[0]
+        .via
+        .iter()
+        .all(|p| p.kind == hvcmm::plan::PathPointKind::Taught));
+    // The drive left OP1 for the device, then followed it down to OP2: the taught path
+    // rises well above the straight OP1–OP2 line, and every taught point lies on the
+    // polyline through the device positions the frames saw (the drive moves straight
+    // from one to the next in 1 ms steps; the simplification keeps points within 1 mm).
+    assert!(via.iter().any(|p| p.z > op1.z + 5.0), "{via:?}");
+    let near = |p: &hvcmm::math::Point, u: &hvcmm::math::Point, v: &hvcmm::math::Point| {
+        let d = v - u;
+        let t = ((p - u).dot(&d) / d.norm_squared().max(1e-300)).clamp(0.0, 1.0);
+        (p - (u + d * t)).norm()
+    };
+    for p in &via {
+        let off = seen
+            .windows(2)
+            .map(|w| near(p, &w[0], &w[1]))
+            .fold(f64::INFINITY, f64::min);
+        assert!(off < 1.01, "{p} is {off} mm off the device's path");
+    }
+    live(&mut ed).stop().unwrap();
 }

@@ -321,6 +321,12 @@ impl Editor {
         self.generation
     }
 
+    /// A change to the haptic scene outside the plan (the constraint plane): the live
+    /// servo gets the new scene; running jobs' results are dropped as stale.
+    pub fn scene_changed(&mut self) {
+        self.generation += 1;
+    }
+
     /// Applies finished jobs.
     pub fn poll_jobs(&mut self) {
         while let Ok(done) = self.rx.try_recv() {

@@ -207,6 +207,12 @@ impl LiveStylus {
         self.servo.as_mut()
     }
 
+    /// The HIP a real haptic device puts the stylus at (machine frame), once it has
+    /// sampled; `None` for the mouse stylus (the UI moves that one) or without a servo.
+    pub fn device_hip(&self) -> Option<Point> {
+        (self.mouse.is_none() && self.is_running() && self.last.sampled).then_some(self.last.hip)
+    }
+
     /// The latest snapshot read (by [`Editor::poll_live`]).
     pub fn snapshot(&self) -> &Snapshot {
         &self.last

@@ -493,6 +493,13 @@ impl Editor {
             self.teach.stepped = false;
             return;
         }
+        // A real haptic device moves the HIP itself: the drive follows it, resampled in
+        // 1 ms steps from one frame's device position to the next.
+        if let Some(hip) = self.live.as_ref().and_then(|l| l.device_hip()) {
+            if let Some(drive) = &mut self.teach.drive {
+                drive.set_target(hip);
+            }
+        }
         if !std::mem::take(&mut self.teach.stepped) {
             self.step_teach();
             self.teach.stepped = false;
@@ -525,6 +532,7 @@ impl Editor {
                     gain: CONSTRAINT_GAIN,
                 });
                 self.message = "constraint plane set".into();
+                self.scene_changed();
             }
             None => self.message = "the constraint plane needs a finite point and a normal".into(),
         }
