@@ -15,8 +15,7 @@ use std::time::Duration;
 
 use hvcmm::app::session::{sample_part_path, Session};
 use hvcmm::geometry::Units;
-use hvcmm::render::shot::framed_camera;
-use hvcmm::render::ViewPreset;
+use hvcmm::render::{Camera, ViewPreset, ViewRect};
 use xvfb_support::{have, Reap};
 
 fn read_png(path: &Path) -> (u32, u32, Vec<u8>, usize) {
@@ -98,11 +97,22 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
     let xvfb = xvfb_support::start_xvfb(dir.path(), 50, "1600x1000x24");
     let display = xvfb.name.clone();
     let runtime = xvfb.runtime.clone();
-    let (mut app, rx) = start_app(&display, &runtime, dir.path(), &[]);
+    let (mut app, rx) = start_app(&display, &runtime, dir.path(), &["--report-ui"]);
+    // The central viewport's corners ("hvcmm: widget viewport:min at X,Y"), window pixels.
+    let mut corners = std::collections::BTreeMap::new();
     let ready = loop {
         match rx.recv_timeout(Duration::from_secs(120)) {
             Ok(line) if line.contains("window ready") => break Some(line),
-            Ok(_) => continue,
+            Ok(line) => {
+                if let Some(rest) = line.strip_prefix("hvcmm: widget viewport:") {
+                    if let Some((name, at)) = rest.split_once(" at ") {
+                        let xy: Vec<f64> = at.split(',').filter_map(|t| t.parse().ok()).collect();
+                        if xy.len() == 2 {
+                            corners.insert(name.to_string(), (xy[0], xy[1]));
+                        }
+                    }
+                }
+            }
             Err(_) => break None,
         }
     };
@@ -139,10 +149,26 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
         let i = ((y * sw as i64 + x) as usize) * ch;
         (buf[i] as i32, buf[i + 1] as i32, buf[i + 2] as i32)
     };
-    // Where the window's camera (fitted to the part, iso) puts the part's centre.
+    // Where the window's camera (iso, fitted to the part inside the central viewport
+    // beside the side panel) puts the part's centre.
     let s = Session::open_part(&sample_part_path(), Units::Mm).unwrap();
-    let cam = framed_camera(&s.scene, ViewPreset::Iso, [w, h]);
+    let (Some(a), Some(b)) = (corners.get("min"), corners.get("max")) else {
+        panic!("the window reported no viewport corners: {corners:?}");
+    };
+    let central = ViewRect {
+        x: a.0,
+        y: a.1,
+        width: b.0 - a.0,
+        height: b.1 - a.1,
+    };
+    assert!(central.x > 200.0 && central.width > 400.0, "{central:?}");
+    let mut cam = Camera {
+        viewport: Some(central),
+        ..Camera::default()
+    };
+    cam.set_preset(ViewPreset::Iso);
     let bb = hvcmm::render::shot::machine_aabb(&s.scene);
+    cam.fit_frame(&bb, w, h);
     let c = cam.project(&bb.center(), w, h).unwrap();
     let (cx, cy) = (wx + c[0] as i64, wy + c[1] as i64);
     let hit = (-4..=4).any(|d| {
