@@ -22,12 +22,15 @@ pub struct ProxyStep {
     pub position: Point,
     /// Number of constraint planes met this tick (0: the proxy reached the HIP).
     pub planes: usize,
+    /// The part triangle the last stopping sweep hit, if any (a good hint for the next
+    /// queries around the proxy).
+    pub triangle: Option<u32>,
 }
 
 /// Moves the proxy from `from` towards `hip`, stopping on and sliding along the part and
 /// the table. Allocation-free.
 pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxyStep {
-    advance_proxy_in(scene, &mut Neighbourhood::new(), from, hip)
+    advance_proxy_in(scene, &mut Neighbourhood::new(), from, hip, None)
 }
 
 /// Neighbourhood radii tried around the proxy, as the tip radius plus these, mm (the first
@@ -35,12 +38,14 @@ pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxySte
 const NEIGHBOURHOOD_EXTRA: [f64; 4] = [2.0, 1.0, 0.5, 0.25];
 
 /// [`advance_proxy`] with temporal coherence: `near` caches the part's neighbourhood of the
-/// proxy between ticks (refilled when the proxy leaves it); the result is the same.
+/// proxy between ticks (refilled when the proxy leaves it), and `hint` names a part
+/// triangle the proxy touched lately (tried first by the sweeps); the result is the same.
 pub fn advance_proxy_in(
     scene: &HapticScene,
     near: &mut Neighbourhood,
     from: &Point,
     hip: &Point,
+    hint: Option<u32>,
 ) -> ProxyStep {
     let radius = scene.assembly.tip_radius();
     let from_part = scene.part_pose_inv * from;
@@ -51,17 +56,23 @@ pub fn advance_proxy_in(
     let mut planes = [Vector::zeros(); 3];
     let mut n_planes = 0usize;
     let mut goal = *hip;
+    let mut hint = hint;
+    let mut triangle = None;
     for _ in 0..MAX_ITERATIONS {
         let motion = goal - pos;
         if motion.norm() < 1.0e-12 {
             break;
         }
-        match first_hit(scene, near, &pos, &motion, radius) {
+        match first_hit(scene, near, &pos, &motion, radius, hint) {
             None => {
                 pos = goal;
                 break;
             }
-            Some((t, normal)) => {
+            Some((t, normal, tri)) => {
+                if tri.is_some() {
+                    hint = tri;
+                    triangle = tri;
+                }
                 pos += motion * t + normal * SKIN;
                 if !planes[..n_planes]
                     .iter()
@@ -80,24 +91,28 @@ pub fn advance_proxy_in(
     ProxyStep {
         position: pos,
         planes: n_planes,
+        triangle,
     }
 }
 
 /// Earliest contact of the ball moving from `pos` by `motion` with the part or the table:
-/// the fraction of the motion and the contact normal (machine frame).
+/// the fraction of the motion, the contact normal (machine frame) and the part triangle
+/// (`None` for the table).
 fn first_hit(
     scene: &HapticScene,
     near: &Neighbourhood,
     pos: &Point,
     motion: &Vector,
     radius: f64,
-) -> Option<(f64, Vector)> {
+    hint: Option<u32>,
+) -> Option<(f64, Vector, Option<u32>)> {
     let pos_part = scene.part_pose_inv * pos;
     let motion_part = scene.part_pose_inv * motion;
     let part_hit = near
-        .cast_sphere(&scene.part, &pos_part, &motion_part, radius)
-        .map(|h| (h.t, scene.part_pose * h.normal));
-    let table_hit = table_sweep(scene.table_top_z, pos, motion, radius);
+        .cast_sphere_hinted(&scene.part, &pos_part, &motion_part, radius, hint)
+        .map(|h| (h.t, scene.part_pose * h.normal, Some(h.triangle)));
+    let table_hit = table_sweep(scene.table_top_z, pos, motion, radius)
+        .map(|(t, n)| (t, n, None));
     match (part_hit, table_hit) {
         (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
         (a, b) => a.or(b),

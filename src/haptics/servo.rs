@@ -116,12 +116,13 @@ impl Servo {
         self.bad_sample = false;
         let hip = sample.position;
         let from = *self.proxy.get_or_insert(hip);
-        let step = advance_proxy_in(scene, &mut self.near, &from, &hip);
+        let step = advance_proxy_in(scene, &mut self.near, &from, &hip, self.last_triangle);
         let proxy = step.position;
         self.proxy = Some(proxy);
 
         let tip = if step.planes > 0 {
-            tip_contact(scene, &self.near, self.last_triangle, &proxy, &hip)
+            let hint = step.triangle.or(self.last_triangle);
+            tip_contact(scene, &self.near, hint, &proxy, &hip)
         } else {
             None
         };

@@ -17,8 +17,14 @@
 //! rejects most of them on the box alone and never touches the tree. The scan runs the
 //! same per-triangle arithmetic as the tree search and keeps the same
 //! (lowest `t` / distance, then lowest index) winner, so the answer is identical.
+//!
+//! The scans start from a hint (the triangle the caller last touched), which usually
+//! settles the answer's bound at once, and pass the others through the branch-free
+//! lower bounds of [`TriangleBounds`] first: only the few that those cannot exclude reach
+//! the exact per-triangle code.
 
 use super::closest_point::ClosestPoint;
+use super::scan_bounds::{Sweep, TriangleBounds};
 use super::sphere_cast::{
     cast_sphere_prepared, triangle_box, PreparedTriangle, SphereHit, CONTACT_SLACK,
 };
@@ -56,6 +62,7 @@ pub struct Neighbourhood {
     tri_ids: [u32; TRIANGLE_CAPACITY],
     tri_boxes: [[[f64; 3]; 2]; TRIANGLE_CAPACITY],
     tri_prep: [PreparedTriangle; TRIANGLE_CAPACITY],
+    tri_bounds: TriangleBounds,
 }
 
 impl Default for Neighbourhood {
@@ -73,6 +80,7 @@ impl Default for Neighbourhood {
             tri_ids: [0; TRIANGLE_CAPACITY],
             tri_boxes: [[[0.0; 3]; 2]; TRIANGLE_CAPACITY],
             tri_prep: [PreparedTriangle::EMPTY; TRIANGLE_CAPACITY],
+            tri_bounds: TriangleBounds::default(),
         }
     }
 }
@@ -174,11 +182,13 @@ impl Neighbourhood {
             }
         }
         let mut k = 0;
+        self.tri_bounds.clear();
         for &ni in &leaves[..n_leaves] {
             for (tri, corners) in part.leaf(&nodes[ni as usize]) {
                 self.tri_ids[k] = tri;
                 self.tri_boxes[k] = triangle_box(corners);
                 self.tri_prep[k] = PreparedTriangle::new(corners);
+                self.tri_bounds.set(k, &self.tri_prep[k]);
                 k += 1;
             }
         }
@@ -243,19 +253,58 @@ impl Neighbourhood {
         motion: &Vector,
         radius: f64,
     ) -> Option<SphereHit> {
+        self.cast_sphere_hinted(part, start, motion, radius, None)
+    }
+
+    /// [`Neighbourhood::cast_sphere`] that tries `hint` (a triangle the ball is likely to
+    /// hit first, e.g. the last one it hit) before the others. Same answer as without it.
+    pub fn cast_sphere_hinted(
+        &self,
+        part: &Part,
+        start: &Point,
+        motion: &Vector,
+        radius: f64,
+        hint: Option<u32>,
+    ) -> Option<SphereHit> {
         let reach = motion.norm() + radius + 2.0 * CONTACT_SLACK;
         if !self.covers(part, start, reach) {
             part.cast_sphere(start, motion, radius)
         } else if self.has_tris {
-            self.scan_cast_sphere(start, motion, radius)
+            self.scan_cast_sphere(start, motion, radius, hint)
         } else {
             part.cast_sphere_from(start, motion, radius, &self.seeds[..self.len])
         }
     }
 
+    /// Whether cached triangle `k`'s box meets the box `sb` (`[lo, hi]` per axis).
+    #[inline]
+    fn box_meets(&self, k: usize, sb: &[[f64; 3]; 2]) -> bool {
+        let tb = &self.tri_boxes[k];
+        !(tb[1][0] < sb[0][0]
+            || tb[0][0] > sb[1][0]
+            || tb[1][1] < sb[0][1]
+            || tb[0][1] > sb[1][1]
+            || tb[1][2] < sb[0][2]
+            || tb[0][2] > sb[1][2])
+    }
+
+    /// Slot of triangle `hint` among the cached ones.
+    #[inline]
+    fn slot_of(&self, hint: Option<u32>) -> Option<usize> {
+        let h = hint?;
+        self.tri_ids[..self.n_tris].iter().position(|&t| t == h)
+    }
+
     /// The cast over the cached triangles (covering the cast): the rules and the tie
-    /// break of [`Part::cast_sphere`].
-    fn scan_cast_sphere(&self, start: &Point, motion: &Vector, radius: f64) -> Option<SphereHit> {
+    /// break of [`Part::cast_sphere`]. The hint's triangle goes first; the others only
+    /// where [`TriangleBounds::may_touch`] (up to the best hit so far) keeps them.
+    fn scan_cast_sphere(
+        &self,
+        start: &Point,
+        motion: &Vector,
+        radius: f64,
+        hint: Option<u32>,
+    ) -> Option<SphereHit> {
         let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
         if !super::non_negative(radius)
             || !finite(&start.coords)
@@ -278,37 +327,52 @@ impl Neighbourhood {
         let mut best: Option<SphereHit> = None;
         let mut best_t = 1.0;
         let mut sb = sweep_box(best_t);
-        for k in 0..self.n_tris {
-            let tb = &self.tri_boxes[k];
-            if tb[1][0] < sb[0][0]
-                || tb[0][0] > sb[1][0]
-                || tb[1][1] < sb[0][1]
-                || tb[0][1] > sb[1][1]
-                || tb[1][2] < sb[0][2]
-                || tb[0][2] > sb[1][2]
-            {
-                continue;
-            }
-            let Some(h) = cast_sphere_prepared(start, motion, radius, &self.tri_prep[k], best_t)
+        let try_slot = |k: usize, best: &mut Option<SphereHit>, best_t: &mut f64| {
+            let Some(h) = cast_sphere_prepared(start, motion, radius, &self.tri_prep[k], *best_t)
             else {
-                continue;
+                return;
             };
             let tri = self.tri_ids[k];
-            let better = match &best {
+            let better = match best {
                 None => true,
                 Some(b) => h.t < b.t || (h.t == b.t && tri < b.triangle),
             };
             if better {
-                if h.t != best_t {
-                    best_t = h.t;
-                    sb = sweep_box(best_t);
-                }
-                best = Some(SphereHit {
+                *best_t = h.t;
+                *best = Some(SphereHit {
                     t: h.t,
                     triangle: tri,
                     point: h.point,
                     normal: h.normal,
                 });
+            }
+        };
+        let hint_slot = self.slot_of(hint);
+        if let Some(k) = hint_slot.filter(|&k| self.box_meets(k, &sb)) {
+            try_slot(k, &mut best, &mut best_t);
+            sb = sweep_box(best_t);
+        }
+        // The bounds of the sweep up to the best hit so far, made when first needed.
+        let mut bounds: Option<(f64, Sweep)> = None;
+        for k in 0..self.n_tris {
+            if Some(k) == hint_slot || !self.box_meets(k, &sb) {
+                continue;
+            }
+            let b = match bounds {
+                Some((t, b)) if t == best_t => b,
+                _ => {
+                    let b = self.tri_bounds.sweep(start, motion, best_t, radius);
+                    bounds = Some((best_t, b));
+                    b
+                }
+            };
+            if !self.tri_bounds.may_touch(k, &b) {
+                continue;
+            }
+            let before = best_t;
+            try_slot(k, &mut best, &mut best_t);
+            if best_t != before {
+                sb = sweep_box(best_t);
             }
         }
         best
@@ -326,47 +390,74 @@ impl Neighbourhood {
         if !self.covers(part, p, max_distance) {
             part.closest_point_hinted(p, max_distance, hint)
         } else if self.has_tris {
-            self.scan_closest_point(p, max_distance)
+            self.scan_closest_point(p, max_distance, hint)
         } else {
             part.closest_point_from(p, max_distance, hint, &self.seeds[..self.len])
         }
     }
 
     /// The closest point over the cached triangles (covering the ball): the rules and the
-    /// tie break of [`Part::closest_point`]. A triangle is skipped on its box only when
-    /// the box is farther than the best so far with room for rounding, so the winner is
-    /// the brute-force one.
-    fn scan_closest_point(&self, p: &Point, max_distance: f64) -> Option<ClosestPoint> {
+    /// tie break of [`Part::closest_point`]. The hint's triangle goes first, then every
+    /// other whose [`TriangleBounds::point_bounds`] is not already farther than the best
+    /// so far (with room for rounding), so the winner is the brute-force one.
+    fn scan_closest_point(
+        &self,
+        p: &Point,
+        max_distance: f64,
+        hint: Option<u32>,
+    ) -> Option<ClosestPoint> {
         if !super::non_negative(max_distance) || !p.coords.iter().all(|c| c.is_finite()) {
             return None;
         }
         let mut best_d2 = max_distance * max_distance;
         let mut best: Option<ClosestPoint> = None;
+        let try_slot = |k: usize, best: &mut Option<ClosestPoint>, best_d2: &mut f64| {
+            let (q, feature) = closest_point_on_triangle(p, &self.tri_prep[k].corners);
+            let d2 = (p - q).norm_squared();
+            let tri = self.tri_ids[k];
+            let better = match best {
+                None => d2 <= *best_d2,
+                Some(b) => d2 < *best_d2 || (d2 == *best_d2 && tri < b.triangle),
+            };
+            if better {
+                *best_d2 = d2;
+                *best = Some(ClosestPoint {
+                    triangle: tri,
+                    point: q,
+                    distance: d2.sqrt(),
+                    feature,
+                });
+            }
+        };
+        let hint_slot = self.slot_of(hint);
+        if let Some(k) = hint_slot {
+            try_slot(k, &mut best, &mut best_d2);
+        }
+        let eps = self.tri_bounds.slack_at(p);
+        // A bound beyond the best distance plus the slack excludes the triangle.
+        let limit = |d2: f64| {
+            let d = d2.sqrt() + eps;
+            d * d
+        };
+        let mut skip_beyond = limit(best_d2);
         for k in 0..self.n_tris {
+            if Some(k) == hint_slot {
+                continue;
+            }
             let tb = &self.tri_boxes[k];
             let mut box_d2 = 0.0;
             for i in 0..3 {
                 let e = (tb[0][i] - p[i]).max(p[i] - tb[1][i]).max(0.0);
                 box_d2 += e * e;
             }
-            if box_d2 > best_d2 * (1.0 + 1e-9) {
+            if box_d2 > best_d2 * (1.0 + 1e-9) || self.tri_bounds.point_bound(k, p) > skip_beyond
+            {
                 continue;
             }
-            let (q, feature) = closest_point_on_triangle(p, &self.tri_prep[k].corners);
-            let d2 = (p - q).norm_squared();
-            let tri = self.tri_ids[k];
-            let better = match &best {
-                None => d2 <= best_d2,
-                Some(b) => d2 < best_d2 || (d2 == best_d2 && tri < b.triangle),
-            };
-            if better {
-                best_d2 = d2;
-                best = Some(ClosestPoint {
-                    triangle: tri,
-                    point: q,
-                    distance: d2.sqrt(),
-                    feature,
-                });
+            let before = best_d2;
+            try_slot(k, &mut best, &mut best_d2);
+            if best_d2 != before {
+                skip_beyond = limit(best_d2);
             }
         }
         best

@@ -96,11 +96,13 @@ pub(crate) fn swept_box_overlaps(
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PreparedTriangle {
     pub corners: [Point; 3],
-    centroid: Point,
-    bound: f64,
+    /// Centroid of the corners.
+    pub centroid: Point,
+    /// Largest distance of a corner from the centroid.
+    pub bound: f64,
     n_raw: Vector,
     /// Unit normal; `None` for a degenerate triangle (never hit).
-    n: Option<Vector>,
+    pub n: Option<Vector>,
 }
 
 impl PreparedTriangle {
