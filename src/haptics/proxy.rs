@@ -111,8 +111,7 @@ fn first_hit(
     let part_hit = near
         .cast_sphere_hinted(&scene.part, &pos_part, &motion_part, radius, hint)
         .map(|h| (h.t, scene.part_pose * h.normal, Some(h.triangle)));
-    let table_hit = table_sweep(scene.table_top_z, pos, motion, radius)
-        .map(|(t, n)| (t, n, None));
+    let table_hit = table_sweep(scene.table_top_z, pos, motion, radius).map(|(t, n)| (t, n, None));
     match (part_hit, table_hit) {
         (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
         (a, b) => a.or(b),

@@ -37,6 +37,9 @@ use crate::math::{Point, Vector};
 pub const NEIGHBOURHOOD_CAPACITY: usize = 48;
 /// Most triangles a neighbourhood keeps for the linear scan (more: tree search only).
 pub const TRIANGLE_CAPACITY: usize = 128;
+/// From this many cached triangles on, a scan computes the lower bounds of all of them in
+/// one branch-free pass (fewer: the box test first, the bounds only for what it keeps).
+pub(crate) const WIDE_SCAN: usize = 32;
 /// Refills that skip the triangle scan after one where no radius could keep it.
 const SKIP_SCAN_REFILLS: u8 = 8;
 /// Stack size of a traversal started from up to that many seeds.
@@ -202,6 +205,15 @@ impl Neighbourhood {
         self.radius >= 0.0 && self.has_tris
     }
 
+    /// Number of triangles kept for the scan (0 when it does not keep them).
+    pub fn cached_triangles(&self) -> usize {
+        if self.has_triangles() {
+            self.n_tris
+        } else {
+            0
+        }
+    }
+
     /// Number of listed subtrees.
     pub fn len(&self) -> usize {
         self.len
@@ -352,7 +364,25 @@ impl Neighbourhood {
             try_slot(k, &mut best, &mut best_t);
             sb = sweep_box(best_t);
         }
-        // The bounds of the sweep up to the best hit so far, made when first needed.
+        if self.n_tris >= WIDE_SCAN {
+            // Up to the hint's hit, the branch-free bounds exclude most of the rest at once.
+            let mut margin = [0.0; TRIANGLE_CAPACITY];
+            self.tri_bounds
+                .sweep_margins(self.n_tris, start, motion, best_t, radius, &mut margin);
+            for (k, &m) in margin[..self.n_tris].iter().enumerate() {
+                if m > 0.0 || Some(k) == hint_slot || !self.box_meets(k, &sb) {
+                    continue;
+                }
+                let before = best_t;
+                try_slot(k, &mut best, &mut best_t);
+                if best_t != before {
+                    sb = sweep_box(best_t);
+                }
+            }
+            return best;
+        }
+        // Few triangles: the box test first, the bounds of the sweep up to the best hit so
+        // far (made when first needed) only for those it keeps.
         let mut bounds: Option<(f64, Sweep)> = None;
         for k in 0..self.n_tris {
             if Some(k) == hint_slot || !self.box_meets(k, &sb) {
@@ -440,6 +470,21 @@ impl Neighbourhood {
             d * d
         };
         let mut skip_beyond = limit(best_d2);
+        if self.n_tris >= WIDE_SCAN {
+            let mut lower = [0.0; TRIANGLE_CAPACITY];
+            self.tri_bounds.point_bounds(self.n_tris, p, &mut lower);
+            for (k, &lb) in lower[..self.n_tris].iter().enumerate() {
+                if lb > skip_beyond || Some(k) == hint_slot {
+                    continue;
+                }
+                let before = best_d2;
+                try_slot(k, &mut best, &mut best_d2);
+                if best_d2 != before {
+                    skip_beyond = limit(best_d2);
+                }
+            }
+            return best;
+        }
         for k in 0..self.n_tris {
             if Some(k) == hint_slot {
                 continue;
@@ -450,8 +495,7 @@ impl Neighbourhood {
                 let e = (tb[0][i] - p[i]).max(p[i] - tb[1][i]).max(0.0);
                 box_d2 += e * e;
             }
-            if box_d2 > best_d2 * (1.0 + 1e-9) || self.tri_bounds.point_bound(k, p) > skip_beyond
-            {
+            if box_d2 > best_d2 * (1.0 + 1e-9) || self.tri_bounds.point_bound(k, p) > skip_beyond {
                 continue;
             }
             let before = best_d2;

@@ -26,6 +26,8 @@ fn non_negative(x: f64) -> bool {
 #[cfg(test)]
 mod test_support;
 #[cfg(test)]
+mod tests_bounds;
+#[cfg(test)]
 mod tests_brute;
 #[cfg(test)]
 mod tests_coherent;

@@ -93,6 +93,79 @@ impl TriangleBounds {
         SLACK * (1.0 + m.max(self.scale))
     }
 
+    /// Lower bounds on the squared distance from `p` to each of the first `n` triangles,
+    /// into `out`; returns the slack (mm) to add to a distance before comparing with them.
+    pub(crate) fn point_bounds(&self, n: usize, p: &Point, out: &mut [f64; CAPACITY]) -> f64 {
+        let n = n.min(CAPACITY);
+        let (px, py, pz) = (p.x, p.y, p.z);
+        let (cx, cy, cz) = (&self.cx[..n], &self.cy[..n], &self.cz[..n]);
+        let (nx, ny, nz) = (&self.nx[..n], &self.ny[..n], &self.nz[..n]);
+        let (bs, devs) = (&self.b[..n], &self.dev[..n]);
+        for k in 0..n {
+            let rx = px - cx[k];
+            let ry = py - cy[k];
+            let rz = pz - cz[k];
+            let h0 = nx[k] * rx + ny[k] * ry + nz[k] * rz;
+            let r2 = rx * rx + ry * ry + rz * rz;
+            let h = (h0.abs() - devs[k]).max(0.0);
+            let lat = ((r2 - h0 * h0).max(0.0).sqrt() - bs[k]).max(0.0);
+            out[k] = h * h + lat * lat;
+        }
+        self.slack(magnitude(p))
+    }
+
+    /// For each of the first `n` triangles, into `out`: a value > 0 when a ball of
+    /// `radius` whose centre moves from `start` by `motion · t_max` cannot touch it (within
+    /// `radius +` [`CONTACT_SLACK`]), so that cast cannot hit it. Three bounds, each one
+    /// of the exact cast's own rejects made sound against rounding: the bounding ball
+    /// against the swept ball, the slab against the segment's side of it, and the start's
+    /// distance against the reach of the whole motion.
+    pub(crate) fn sweep_margins(
+        &self,
+        n: usize,
+        start: &Point,
+        motion: &Vector,
+        t_max: f64,
+        radius: f64,
+        out: &mut [f64; CAPACITY],
+    ) {
+        let n = n.min(CAPACITY);
+        let seg = motion * t_max;
+        let end = start + seg;
+        let eps = self.slack(magnitude(start).max(magnitude(&end)));
+        let touch = radius + CONTACT_SLACK + eps;
+        let seg2 = seg.norm_squared();
+        let inv = if seg2 > 0.0 { 1.0 / seg2 } else { 0.0 };
+        let reach_all = radius + motion.norm() * t_max + CONTACT_SLACK + eps;
+        let reach_all2 = reach_all * reach_all;
+        let (sx, sy, sz) = (start.x, start.y, start.z);
+        let (gx, gy, gz) = (seg.x, seg.y, seg.z);
+        let (cx, cy, cz) = (&self.cx[..n], &self.cy[..n], &self.cz[..n]);
+        let (nx, ny, nz) = (&self.nx[..n], &self.ny[..n], &self.nz[..n]);
+        let (bs, devs) = (&self.b[..n], &self.dev[..n]);
+        for k in 0..n {
+            // rel = c − start
+            let rx = cx[k] - sx;
+            let ry = cy[k] - sy;
+            let rz = cz[k] - sz;
+            let along = ((rx * gx + ry * gy + rz * gz) * inv).clamp(0.0, 1.0);
+            let dx = rx - gx * along;
+            let dy = ry - gy * along;
+            let dz = rz - gz * along;
+            let reach = touch + bs[k];
+            let from_segment = dx * dx + dy * dy + dz * dz - reach * reach;
+            let h0 = -(nx[k] * rx + ny[k] * ry + nz[k] * rz);
+            let h1 = h0 + nx[k] * gx + ny[k] * gy + nz[k] * gz;
+            // > 0: the segment stays on one side of the slab, farther than the touch.
+            let beside = h0.min(h1).max(-h0.max(h1)) - (touch + devs[k]);
+            let r2 = rx * rx + ry * ry + rz * rz;
+            let h = (h0.abs() - devs[k]).max(0.0);
+            let lat = ((r2 - h0 * h0).max(0.0).sqrt() - bs[k]).max(0.0);
+            let from_start = h * h + lat * lat - reach_all2;
+            out[k] = from_segment.max(beside).max(from_start);
+        }
+    }
+
     /// Lower bound on the squared distance from `p` to triangle `k` (`k <` [`CAPACITY`]);
     /// compare it with a distance plus [`TriangleBounds::slack_at`]`(p)`.
     #[inline]
