@@ -37,8 +37,9 @@ use crate::math::{Point, Vector};
 pub const NEIGHBOURHOOD_CAPACITY: usize = 48;
 /// Most triangles a neighbourhood keeps for the linear scan (more: tree search only).
 pub const TRIANGLE_CAPACITY: usize = 128;
-/// From this many cached triangles on, a scan computes the lower bounds of all of them in
-/// one branch-free pass (fewer: the box test first, the bounds only for what it keeps).
+/// From this many cached triangles on, a scan whose reach spans much of the neighbourhood
+/// computes the lower bounds of all of them in one branch-free pass (otherwise the box
+/// test, which then rejects most, goes first and the bounds only see what it keeps).
 pub(crate) const WIDE_SCAN: usize = 32;
 /// Refills that skip the triangle scan after one where no radius could keep it.
 const SKIP_SCAN_REFILLS: u8 = 8;
@@ -288,6 +289,13 @@ impl Neighbourhood {
         }
     }
 
+    /// Whether a scan of `reach` (mm from its point or start) takes the branch-free pass
+    /// over all cached triangles: many of them, most within its reach.
+    #[inline]
+    pub(crate) fn wide_scan(&self, reach: f64) -> bool {
+        self.n_tris >= WIDE_SCAN && 2.0 * reach >= self.radius
+    }
+
     /// Whether cached triangle `k`'s box meets the box `sb` (`[lo, hi]` per axis).
     #[inline]
     fn box_meets(&self, k: usize, sb: &[[f64; 3]; 2]) -> bool {
@@ -364,7 +372,7 @@ impl Neighbourhood {
             try_slot(k, &mut best, &mut best_t);
             sb = sweep_box(best_t);
         }
-        if self.n_tris >= WIDE_SCAN {
+        if self.wide_scan(radius + motion.norm()) {
             // Up to the hint's hit, the branch-free bounds exclude most of the rest at once.
             let mut margin = [0.0; TRIANGLE_CAPACITY];
             self.tri_bounds
@@ -470,7 +478,7 @@ impl Neighbourhood {
             d * d
         };
         let mut skip_beyond = limit(best_d2);
-        if self.n_tris >= WIDE_SCAN {
+        if self.wide_scan(max_distance) {
             let mut lower = [0.0; TRIANGLE_CAPACITY];
             self.tri_bounds.point_bounds(self.n_tris, p, &mut lower);
             for (k, &lb) in lower[..self.n_tris].iter().enumerate() {

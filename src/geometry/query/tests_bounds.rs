@@ -137,14 +137,21 @@ fn hinted_neighbourhood_scans_match_brute_force() {
         let mut last: Option<u32> = None;
         for i in 0..900 {
             p += rng.direction() * 0.15;
-            if i % 100 == 0 {
-                p = rng.point(12.0);
+            if i % 50 == 0 {
+                // Restart near the surface (a random triangle's centroid), or anywhere.
+                let t = part.mesh().triangle((rng.next_u64() % count) as usize);
+                let c = Point::from((t[0].coords + t[1].coords + t[2].coords) / 3.0);
+                p = if i % 200 == 0 {
+                    rng.point(12.0)
+                } else {
+                    c + rng.direction() * rng.range(0.0, 1.0)
+                };
             }
             let r = [0.5, 1.0][i % 2];
             let d: Vector = rng.direction() * rng.range(0.0, 0.6);
             near.ensure(&part, &p, d.norm() + r + 1e-6, &[r + 2.0, r + 1.0, r + 0.5]);
             if near.covers(&part, &p, d.norm() + r + 1e-6) && near.has_triangles() {
-                if near.cached_triangles() >= WIDE_SCAN {
+                if near.cached_triangles() >= WIDE_SCAN && near.wide_scan(r + d.norm()) {
                     wide += 1;
                 } else {
                     narrow += 1;
