@@ -6,6 +6,7 @@
 pub mod closest_point;
 pub mod local;
 pub mod overlap;
+mod scan_bounds;
 pub mod segment_distance;
 pub mod sphere_cast;
 pub mod swept;
@@ -24,6 +25,8 @@ fn non_negative(x: f64) -> bool {
 
 #[cfg(test)]
 mod test_support;
+#[cfg(test)]
+mod tests_bounds;
 #[cfg(test)]
 mod tests_brute;
 #[cfg(test)]
