@@ -342,7 +342,7 @@ fn a_dhd_device_teaches_a_path_the_drive_resamples_at_1_khz() {
     assert!(ed.teaching(), "{}", ed.message);
     let t0 = Instant::now();
     // The device positions the frames saw: the drive's successive targets.
-    let mut seen = vec![op1];
+    let mut seen = vec![op1, live(&mut ed).snapshot().hip];
     while ed.teaching() {
         assert!(t0.elapsed() < Duration::from_secs(10), "{}", ed.message);
         ed.tick(Instant::now());

@@ -28,6 +28,9 @@ use crate::render::Overlay;
 pub const TICK_S: f64 = 1.0e-3;
 /// Default HIP speed towards the cursor, mm/s (0.1 mm per tick).
 pub const DEFAULT_HIP_SPEED: f64 = 100.0;
+/// The drive's speed when it follows a haptic device's HIP, mm/s (2 mm a tick: a frame
+/// of [`MAX_TICKS_PER_FRAME`] ticks catches up 200 mm).
+pub const DEVICE_FOLLOW_SPEED: f64 = 2000.0;
 /// The most servo ticks one frame runs.
 pub const MAX_TICKS_PER_FRAME: usize = 100;
 /// How far the wheel moves the free work plane per egui scroll point, mm.

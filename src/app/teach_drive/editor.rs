@@ -167,7 +167,14 @@ impl Editor {
             return;
         };
         self.teach.stepped = true;
-        drive.set_speed(self.teach.speed);
+        // The mouse's HIP moves at the set speed; a haptic device's HIP has moved already,
+        // so the drive catches up with it within the frame.
+        let following = self.live.as_ref().is_some_and(|l| l.device_hip().is_some());
+        drive.set_speed(if following {
+            DEVICE_FOLLOW_SPEED
+        } else {
+            self.teach.speed
+        });
         if drive.advance(s) == TeachProgress::Reached {
             self.end_teach();
         }
