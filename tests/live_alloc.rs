@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use hvcmm::device::{DeviceFault, DeviceSample, HapticDevice};
 use hvcmm::live::sample_scene::sample_session;
-use hvcmm::live::{LiveConfig, LiveServo, SafetyConfig};
+use hvcmm::live::LiveServo;
 use hvcmm::math::{Point, Vector};
 
 struct Counting;
@@ -89,20 +89,7 @@ fn the_running_servo_loop_allocates_nothing() {
         at_300: at_300.clone(),
         at_2300: at_2300.clone(),
     };
-    let config = LiveConfig {
-        safety: SafetyConfig {
-            ramp_s: 0.1,
-            overrun_limit_s: 0.05,
-            stall_timeout_s: 0.03,
-            heartbeat_timeout_s: None,
-            ..Default::default()
-        },
-        realtime_priority: None,
-        watch_ctrl_c: false,
-        log: false,
-        duration: Some(Duration::from_secs(30)),
-        ..Default::default()
-    };
+    let config = live_support::test_config(30.0, 0.05);
     let base = s.scene.clone();
     let mut servo = LiveServo::spawn(Box::new(probe), s.scene, config).unwrap();
     let mut events = 0;

@@ -6,7 +6,7 @@ mod live_support;
 use std::time::Duration;
 
 use hvcmm::live::sample_scene::sample_session;
-use hvcmm::live::{LiveConfig, LiveServo, SafetyConfig, StopReason};
+use hvcmm::live::{LiveConfig, LiveServo, StopReason};
 use hvcmm::math::{Point, Vector};
 use live_support::rust_device::PressDevice;
 
@@ -16,18 +16,8 @@ fn sigint_stops_the_servo_with_zero_force() {
     let top = s.scene.part_pose * Point::new(20.0, 30.0, 38.0);
     let (dev, log) = PressDevice::new(top, s.scene.part_pose * Vector::new(0.0, 0.0, -6.0), 100);
     let config = LiveConfig {
-        safety: SafetyConfig {
-            ramp_s: 0.1,
-            overrun_limit_s: 0.05,
-            stall_timeout_s: 0.03,
-            heartbeat_timeout_s: None,
-            ..Default::default()
-        },
-        realtime_priority: None,
         watch_ctrl_c: true,
-        log: false,
-        duration: Some(Duration::from_secs(10)),
-        ..Default::default()
+        ..live_support::test_config(10.0, 0.05)
     };
     let servo = LiveServo::spawn(Box::new(dev), s.scene, config).unwrap();
     std::thread::sleep(Duration::from_millis(400));

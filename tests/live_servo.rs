@@ -13,8 +13,7 @@ use hvcmm::device::raw::MappedDevice;
 use hvcmm::device::HapticDevice;
 use hvcmm::live::sample_scene::sample_session;
 use hvcmm::live::{
-    LiveConfig, LiveEvent, LiveEventKind, LiveServo, SafetyConfig, ServoReport, StopReason,
-    TripReason,
+    LiveConfig, LiveEvent, LiveEventKind, LiveServo, ServoReport, StopReason, TripReason,
 };
 use hvcmm::math::{Point, Vector};
 use live_support::{build_stub, norm, Stub};
@@ -30,22 +29,9 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
 const RAMP_S: f64 = 0.5;
 
 fn config(seconds: f64, overrun_limit_s: f64) -> LiveConfig {
-    LiveConfig {
-        duration: Some(Duration::from_secs_f64(seconds)),
-        safety: SafetyConfig {
-            ramp_s: RAMP_S,
-            // generous: the test machine is shared; the overrun test sets its own limit
-            overrun_limit_s,
-            // 30 ms rather than 5: the stubs' own threads are not real-time either
-            stall_timeout_s: 0.03,
-            heartbeat_timeout_s: None,
-            ..Default::default()
-        },
-        realtime_priority: None,
-        watch_ctrl_c: false,
-        log: false,
-        ..Default::default()
-    }
+    let mut c = live_support::test_config(seconds, overrun_limit_s);
+    c.safety.ramp_s = RAMP_S;
+    c
 }
 
 /// Runs the servo to its end, collecting every event.

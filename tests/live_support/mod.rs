@@ -7,6 +7,29 @@ use std::process::Command;
 
 use libloading::Library;
 
+use hvcmm::live::{LiveConfig, SafetyConfig};
+
+/// The live tests' servo settings: no real-time priority, no Ctrl-C handler, no log,
+/// stop after `seconds`; a 0.1 s force ramp, `overrun_limit_s` for overruns and 30 ms
+/// rather than 5 for a stall (this machine is shared and the stubs' threads are not
+/// real-time either), no heartbeat watchdog.
+pub fn test_config(seconds: f64, overrun_limit_s: f64) -> LiveConfig {
+    LiveConfig {
+        duration: Some(std::time::Duration::from_secs_f64(seconds)),
+        safety: SafetyConfig {
+            ramp_s: 0.1,
+            overrun_limit_s,
+            stall_timeout_s: 0.03,
+            heartbeat_timeout_s: None,
+            ..Default::default()
+        },
+        realtime_priority: None,
+        watch_ctrl_c: false,
+        log: false,
+        ..Default::default()
+    }
+}
+
 /// A stub vendor library compiled into its own temp dir (so each test gets fresh state).
 pub struct Stub {
     pub dir: tempfile::TempDir,
