@@ -37,6 +37,10 @@ pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxySte
 /// that fits the neighbourhood's capacity is kept).
 const NEIGHBOURHOOD_EXTRA: [f64; 4] = [2.0, 1.0, 0.5, 0.25];
 
+/// Room the neighbourhood keeps beyond the tick's first sweep, mm: more than the servo's
+/// contact tolerance, for the contact query at the stopped proxy.
+const CONTACT_ROOM: f64 = 2.0e-3;
+
 /// [`advance_proxy`] with temporal coherence: `near` caches the part's neighbourhood of the
 /// proxy between ticks (refilled when the proxy leaves it), and `hint` names a part
 /// triangle the proxy touched lately (tried first by the sweeps); the result is the same.
@@ -50,8 +54,11 @@ pub fn advance_proxy_in(
     let radius = scene.assembly.tip_radius();
     let from_part = scene.part_pose_inv * from;
     let reach = (hip - from).norm() + radius + 1.0e-6;
+    // The neighbourhood also covers the contact query around the stopped proxy (radius +
+    // CONTACT_TOLERANCE), which a refill centred ahead would otherwise leave out.
+    let ensure_reach = reach + CONTACT_ROOM;
     let radii = NEIGHBOURHOOD_EXTRA.map(|e| radius + e);
-    near.ensure(&scene.part, &from_part, reach, &radii);
+    near.ensure(&scene.part, &from_part, ensure_reach, &radii);
     let mut pos = *from;
     let mut planes = [Vector::zeros(); 3];
     let mut n_planes = 0usize;

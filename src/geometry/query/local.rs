@@ -43,6 +43,9 @@ pub const TRIANGLE_CAPACITY: usize = 128;
 pub(crate) const WIDE_SCAN: usize = 32;
 /// Refills that skip the triangle scan after one where no radius could keep it.
 const SKIP_SCAN_REFILLS: u8 = 8;
+/// How far ahead along the motion [`Neighbourhood::ensure`] centres a refilled ball, as
+/// a fraction of the room between its radius and the reach it must cover (0: on the point).
+pub const LEAD: f64 = 0.75;
 /// Stack size of a traversal started from up to that many seeds.
 pub(crate) const SEEDED_STACK: usize = TRAVERSAL_STACK + NEIGHBOURHOOD_CAPACITY;
 
@@ -67,6 +70,9 @@ pub struct Neighbourhood {
     tri_boxes: [[[f64; 3]; 2]; TRIANGLE_CAPACITY],
     tri_prep: [PreparedTriangle; TRIANGLE_CAPACITY],
     tri_bounds: TriangleBounds,
+    /// The point of the last [`Neighbourhood::ensure`]: a refill centres its ball ahead
+    /// of the new point, along the motion since.
+    last_p: Option<Point>,
 }
 
 impl Default for Neighbourhood {
@@ -85,6 +91,7 @@ impl Default for Neighbourhood {
             tri_boxes: [[[0.0; 3]; 2]; TRIANGLE_CAPACITY],
             tri_prep: [PreparedTriangle::EMPTY; TRIANGLE_CAPACITY],
             tri_bounds: TriangleBounds::default(),
+            last_p: None,
         }
     }
 }
@@ -225,22 +232,32 @@ impl Neighbourhood {
         self.len == 0
     }
 
-    /// Makes sure this neighbourhood covers `reach` around `p`, refilling it around `p`
-    /// with the first radius in `radii` (tried in order, from the one the last refill on
-    /// this part kept; none for a few refills after one where none fitted) whose
-    /// triangles fit the scan arrays, else the first whose subtrees fit; false if none fits (the caller then
-    /// queries the whole tree).
+    /// Makes sure this neighbourhood covers `reach` around `p`, refilling it with the first
+    /// radius `r` in `radii` (tried in order, from the one the last refill on this part
+    /// kept; none for a few refills after one where none fitted) whose triangles fit the
+    /// scan arrays, else the first whose subtrees fit; false if none fits (the caller then
+    /// queries the whole tree). A refill centres its ball [`LEAD`] of the room `r - reach`
+    /// ahead of `p` along the motion since the last call, so that it lasts longer while
+    /// the motion keeps its direction; it covers `reach` around `p` all the same.
     pub fn ensure(&mut self, part: &Part, p: &Point, reach: f64, radii: &[f64]) -> bool {
+        let last = self.last_p.replace(*p);
         if self.covers(part, p, reach) {
             return true;
         }
         let same_part = self.part_id == part.id();
+        let ahead = last
+            .filter(|_| same_part)
+            .and_then(|l| (p - l).try_normalize(1.0e-9));
+        let centre = |r: f64| match ahead {
+            Some(d) => p + d * ((r - reach) * LEAD),
+            None => *p,
+        };
         if same_part && self.skip_scan > 0 {
             self.skip_scan -= 1;
         } else {
             let from = if same_part { self.start_radius } else { 0 };
             for (k, &r) in radii.iter().enumerate().skip(from) {
-                if r >= reach && self.fill(part, p, r) && self.has_tris {
+                if r >= reach && self.fill(part, &centre(r), r) && self.has_tris {
                     self.start_radius = k;
                     return true;
                 }
@@ -254,7 +271,7 @@ impl Neighbourhood {
             .iter()
             .copied()
             .filter(|&r| r >= reach)
-            .any(|r| self.fill(part, p, r))
+            .any(|r| self.fill(part, &centre(r), r))
     }
 
     /// [`Part::cast_sphere`], searching only this neighbourhood when it covers the cast

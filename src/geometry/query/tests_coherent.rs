@@ -185,3 +185,55 @@ fn neighbourhood_queries_match_brute_force_along_a_walk() {
         "{scanned} of {local_casts}"
     );
 }
+
+#[test]
+fn refills_centred_ahead_last_longer_and_stay_exact_when_the_motion_turns_back() {
+    use super::local::{Neighbourhood, LEAD};
+    use crate::math::Vector;
+    let part = Part::new(grid_box(
+        Point::new(-6.0, -4.0, -1.0),
+        Point::new(6.0, 4.0, 1.5),
+        6,
+    ));
+    let (r, extra) = (0.5, 1.0);
+    let mut near = Neighbourhood::new();
+    let mut p = Point::new(-5.0, 0.3, 1.9);
+    let dir = Vector::new(1.0, 0.1, -0.05).normalize();
+    let step = 0.05;
+    let mut refills_at = Vec::new();
+    for i in 0..300 {
+        // Out along `dir`, then straight back (the lead then points the wrong way).
+        p += if i < 150 { dir * step } else { -dir * step };
+        let d = Vector::new(0.02, -0.03, -0.6);
+        let reach = d.norm() + r + 1e-6;
+        if !near.covers(&part, &p, reach) {
+            refills_at.push(i);
+        }
+        assert!(near.ensure(&part, &p, reach, &[r + extra]));
+        assert!(near.covers(&part, &p, reach));
+        let got = near.cast_sphere(&part, &p, &d, r);
+        let want = brute_cast(&part, &p, &d, r);
+        assert_eq!(
+            got.map(|h| (h.triangle, h.t)),
+            want.map(|h| (h.triangle, h.t))
+        );
+        let got = near.closest_point(&part, &p, 1.2, None);
+        let want = brute_closest(&part, &p, 1.2);
+        assert_eq!(
+            got.map(|c| (c.triangle, c.point)),
+            want.map(|c| (c.triangle, c.point))
+        );
+    }
+    // Away from the turn, a refill on the straight walk lasts past the room a ball
+    // centred on the point would have (r + extra - reach), thanks to the lead.
+    let room = r + extra - (0.6f64.hypot(0.036) + r + 1e-6);
+    let straight: Vec<_> = refills_at
+        .windows(2)
+        .filter(|w| w[0] > 0 && w[1] < 150)
+        .collect();
+    assert!(!straight.is_empty(), "{refills_at:?}");
+    for w in straight {
+        let travelled = (w[1] - w[0]) as f64 * step;
+        assert!(travelled > room * (1.0 + LEAD * 0.9), "{refills_at:?}");
+    }
+}
