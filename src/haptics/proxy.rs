@@ -37,9 +37,14 @@ pub fn advance_proxy(scene: &HapticScene, from: &Point, hip: &Point) -> ProxySte
 /// that fits the neighbourhood's capacity is kept).
 const NEIGHBOURHOOD_EXTRA: [f64; 4] = [2.0, 1.0, 0.5, 0.25];
 
-/// Room the neighbourhood keeps beyond the tick's first sweep, mm: more than the servo's
+/// Room the neighbourhood keeps beyond the proxy's travel, mm: more than the servo's
 /// contact tolerance, for the contact query at the stopped proxy.
 const CONTACT_ROOM: f64 = 2.0e-3;
+
+/// Most of the HIP's step the neighbourhood is refilled to cover, mm (a hand moves the
+/// proxy less than this a tick; a HIP pressed deeper into the surface does not make the
+/// neighbourhood refill more often).
+const LOOKAHEAD: f64 = 0.15;
 
 /// [`advance_proxy`] with temporal coherence: `near` caches the part's neighbourhood of the
 /// proxy between ticks (refilled when the proxy leaves it), and `hint` names a part
@@ -53,10 +58,10 @@ pub fn advance_proxy_in(
 ) -> ProxyStep {
     let radius = scene.assembly.tip_radius();
     let from_part = scene.part_pose_inv * from;
-    let reach = (hip - from).norm() + radius + 1.0e-6;
-    // The neighbourhood also covers the contact query around the stopped proxy (radius +
-    // CONTACT_TOLERANCE), which a refill centred ahead would otherwise leave out.
-    let ensure_reach = reach + CONTACT_ROOM;
+    // The neighbourhood covers the proxy's travel up to LOOKAHEAD (a sweep beyond it is
+    // scanned up to where it leaves: pressed into the surface, the proxy stops at once)
+    // and the contact query around the stopped proxy (radius + CONTACT_TOLERANCE).
+    let ensure_reach = (hip - from).norm().min(LOOKAHEAD) + radius + 1.0e-6 + CONTACT_ROOM;
     let radii = NEIGHBOURHOOD_EXTRA.map(|e| radius + e);
     near.ensure(&scene.part, &from_part, ensure_reach, &radii);
     let mut pos = *from;

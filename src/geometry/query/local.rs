@@ -288,6 +288,9 @@ impl Neighbourhood {
 
     /// [`Neighbourhood::cast_sphere`] that tries `hint` (a triangle the ball is likely to
     /// hit first, e.g. the last one it hit) before the others. Same answer as without it.
+    /// A sweep that leaves the neighbourhood is first scanned up to where it leaves: a
+    /// hit there is the answer (e.g. a proxy pressed into the surface, stopped at once),
+    /// and only a sweep that hits nothing there goes to the whole tree.
     pub fn cast_sphere_hinted(
         &self,
         part: &Part,
@@ -296,11 +299,22 @@ impl Neighbourhood {
         radius: f64,
         hint: Option<u32>,
     ) -> Option<SphereHit> {
-        let reach = motion.norm() + radius + 2.0 * CONTACT_SLACK;
+        let touch = radius + 2.0 * CONTACT_SLACK;
+        let reach = motion.norm() + touch;
         if !self.covers(part, start, reach) {
+            // The part of the sweep that stays inside the ball: a hit there, among the
+            // cached triangles, is the first hit of the whole sweep (no other triangle
+            // comes that close that early); none there leaves it to the whole tree.
+            let room = self.radius - (start - self.center).norm() - touch;
+            if self.has_triangles() && self.part_id == part.id() && room > 0.0 {
+                let t_cover = room / motion.norm() * (1.0 - 1e-9);
+                if let Some(h) = self.scan_cast_sphere(start, motion, radius, hint, t_cover) {
+                    return Some(h);
+                }
+            }
             part.cast_sphere(start, motion, radius)
         } else if self.has_tris {
-            self.scan_cast_sphere(start, motion, radius, hint)
+            self.scan_cast_sphere(start, motion, radius, hint, 1.0)
         } else {
             part.cast_sphere_from(start, motion, radius, &self.seeds[..self.len])
         }
@@ -332,8 +346,9 @@ impl Neighbourhood {
         self.tri_ids[..self.n_tris].iter().position(|&t| t == h)
     }
 
-    /// The cast over the cached triangles (covering the cast): the rules and the tie
-    /// break of [`Part::cast_sphere`]. The hint's triangle goes first; the others only
+    /// The cast over the cached triangles (covering the cast up to `t_max` of its
+    /// motion), its first hit at `t <= t_max`: the rules and the tie break of
+    /// [`Part::cast_sphere`]. The hint's triangle goes first; the others only
     /// where [`TriangleBounds::may_touch`] (up to the best hit so far) keeps them.
     fn scan_cast_sphere(
         &self,
@@ -341,6 +356,7 @@ impl Neighbourhood {
         motion: &Vector,
         radius: f64,
         hint: Option<u32>,
+        t_max: f64,
     ) -> Option<SphereHit> {
         let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
         if !super::non_negative(radius)
@@ -362,7 +378,7 @@ impl Neighbourhood {
             b
         };
         let mut best: Option<SphereHit> = None;
-        let mut best_t = 1.0;
+        let mut best_t = t_max;
         let mut sb = sweep_box(best_t);
         let try_slot = |k: usize, best: &mut Option<SphereHit>, best_t: &mut f64| {
             let Some(h) = cast_sphere_prepared(start, motion, radius, &self.tri_prep[k], *best_t)

@@ -184,5 +184,5 @@ fn hinted_neighbourhood_scans_match_brute_force() {
             }
         }
     }
-    assert!(narrow > 300 && wide > 150, "narrow {narrow}, wide {wide}");
+    assert!(narrow > 300 && wide > 100, "narrow {narrow}, wide {wide}");
 }

@@ -237,3 +237,51 @@ fn refills_centred_ahead_last_longer_and_stay_exact_when_the_motion_turns_back()
         assert!(travelled > room * (1.0 + LEAD * 0.9), "{refills_at:?}");
     }
 }
+
+#[test]
+fn sweeps_that_leave_the_neighbourhood_match_brute_force() {
+    use super::local::Neighbourhood;
+    let mut answered_inside = 0;
+    let mut left = 0;
+    for (name, mesh) in meshes() {
+        let part = Part::new(mesh);
+        let mut rng = Rng::new(17);
+        let mut near = Neighbourhood::new();
+        for i in 0..600 {
+            let p = if i % 3 == 0 {
+                rng.point(10.0)
+            } else {
+                // Near the surface: a point just off a random triangle.
+                let t = part
+                    .mesh()
+                    .triangle(rng.next_u64() as usize % part.triangle_count());
+                let c = Point::from((t[0].coords + t[1].coords + t[2].coords) / 3.0);
+                c + rng.direction() * rng.range(0.45, 0.7)
+            };
+            let r = 0.5;
+            // Refilled for a short reach only; the sweeps go much farther.
+            near.ensure(&part, &p, r + 0.05, &[r + 0.8, r + 0.4, r + 0.2]);
+            let d = rng.direction() * rng.range(0.05, 3.0);
+            let full = near.covers(&part, &p, d.norm() + r + 1e-6);
+            let got = near.cast_sphere_hinted(&part, &p, &d, r, None);
+            let want = brute_cast(&part, &p, &d, r);
+            match (got, want) {
+                (None, None) => {}
+                (Some(g), Some(w)) => {
+                    assert_eq!((g.triangle, g.t), (w.triangle, w.t), "{name} {p} {d}");
+                    assert_eq!(g.normal, w.normal, "{name}");
+                    assert_eq!(g.point, w.point, "{name}");
+                    // Hit within the part of the sweep the neighbourhood holds.
+                    if !full && near.has_triangles() && near.covers(&part, &(p + d * w.t), r + 1e-6)
+                    {
+                        answered_inside += 1;
+                    }
+                }
+                (g, w) => panic!("{name} {p} {d}: {g:?} vs {w:?}"),
+            }
+            left += usize::from(!full);
+        }
+    }
+    assert!(left > 500, "{left}");
+    assert!(answered_inside > 50, "{answered_inside}");
+}
