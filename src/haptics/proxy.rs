@@ -44,7 +44,7 @@ const CONTACT_ROOM: f64 = 2.0e-3;
 /// Most of the HIP's step the neighbourhood is refilled to cover, mm (a hand moves the
 /// proxy less than this a tick; a HIP pressed deeper into the surface does not make the
 /// neighbourhood refill more often).
-const LOOKAHEAD: f64 = 0.15;
+const LOOKAHEAD: f64 = 0.1;
 
 /// [`advance_proxy`] with temporal coherence: `near` caches the part's neighbourhood of the
 /// proxy between ticks (refilled when the proxy leaves it), and `hint` names a part
