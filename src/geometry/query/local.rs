@@ -43,6 +43,9 @@ pub const TRIANGLE_CAPACITY: usize = 128;
 pub(crate) const WIDE_SCAN: usize = 32;
 /// Refills that skip the triangle scan after one where no radius could keep it.
 const SKIP_SCAN_REFILLS: u8 = 8;
+/// How far ahead along the motion [`Neighbourhood::ensure`] centres a refilled ball, as
+/// a fraction of the room between its radius and the reach it must cover (0: on the point).
+pub const LEAD: f64 = 0.75;
 /// Stack size of a traversal started from up to that many seeds.
 pub(crate) const SEEDED_STACK: usize = TRAVERSAL_STACK + NEIGHBOURHOOD_CAPACITY;
 
@@ -67,6 +70,9 @@ pub struct Neighbourhood {
     tri_boxes: [[[f64; 3]; 2]; TRIANGLE_CAPACITY],
     tri_prep: [PreparedTriangle; TRIANGLE_CAPACITY],
     tri_bounds: TriangleBounds,
+    /// The point of the last [`Neighbourhood::ensure`]: a refill centres its ball ahead
+    /// of the new point, along the motion since.
+    last_p: Option<Point>,
 }
 
 impl Default for Neighbourhood {
@@ -85,6 +91,7 @@ impl Default for Neighbourhood {
             tri_boxes: [[[0.0; 3]; 2]; TRIANGLE_CAPACITY],
             tri_prep: [PreparedTriangle::EMPTY; TRIANGLE_CAPACITY],
             tri_bounds: TriangleBounds::default(),
+            last_p: None,
         }
     }
 }
@@ -225,22 +232,32 @@ impl Neighbourhood {
         self.len == 0
     }
 
-    /// Makes sure this neighbourhood covers `reach` around `p`, refilling it around `p`
-    /// with the first radius in `radii` (tried in order, from the one the last refill on
-    /// this part kept; none for a few refills after one where none fitted) whose
-    /// triangles fit the scan arrays, else the first whose subtrees fit; false if none fits (the caller then
-    /// queries the whole tree).
+    /// Makes sure this neighbourhood covers `reach` around `p`, refilling it with the first
+    /// radius `r` in `radii` (tried in order, from the one the last refill on this part
+    /// kept; none for a few refills after one where none fitted) whose triangles fit the
+    /// scan arrays, else the first whose subtrees fit; false if none fits (the caller then
+    /// queries the whole tree). A refill centres its ball [`LEAD`] of the room `r - reach`
+    /// ahead of `p` along the motion since the last call, so that it lasts longer while
+    /// the motion keeps its direction; it covers `reach` around `p` all the same.
     pub fn ensure(&mut self, part: &Part, p: &Point, reach: f64, radii: &[f64]) -> bool {
+        let last = self.last_p.replace(*p);
         if self.covers(part, p, reach) {
             return true;
         }
         let same_part = self.part_id == part.id();
+        let ahead = last
+            .filter(|_| same_part)
+            .and_then(|l| (p - l).try_normalize(1.0e-9));
+        let centre = |r: f64| match ahead {
+            Some(d) => p + d * ((r - reach) * LEAD),
+            None => *p,
+        };
         if same_part && self.skip_scan > 0 {
             self.skip_scan -= 1;
         } else {
             let from = if same_part { self.start_radius } else { 0 };
             for (k, &r) in radii.iter().enumerate().skip(from) {
-                if r >= reach && self.fill(part, p, r) && self.has_tris {
+                if r >= reach && self.fill(part, &centre(r), r) && self.has_tris {
                     self.start_radius = k;
                     return true;
                 }
@@ -254,7 +271,7 @@ impl Neighbourhood {
             .iter()
             .copied()
             .filter(|&r| r >= reach)
-            .any(|r| self.fill(part, p, r))
+            .any(|r| self.fill(part, &centre(r), r))
     }
 
     /// [`Part::cast_sphere`], searching only this neighbourhood when it covers the cast
@@ -271,6 +288,9 @@ impl Neighbourhood {
 
     /// [`Neighbourhood::cast_sphere`] that tries `hint` (a triangle the ball is likely to
     /// hit first, e.g. the last one it hit) before the others. Same answer as without it.
+    /// A sweep that leaves the neighbourhood is first scanned up to where it leaves: a
+    /// hit there is the answer (e.g. a proxy pressed into the surface, stopped at once),
+    /// and only a sweep that hits nothing there goes to the whole tree.
     pub fn cast_sphere_hinted(
         &self,
         part: &Part,
@@ -279,11 +299,22 @@ impl Neighbourhood {
         radius: f64,
         hint: Option<u32>,
     ) -> Option<SphereHit> {
-        let reach = motion.norm() + radius + 2.0 * CONTACT_SLACK;
+        let touch = radius + 2.0 * CONTACT_SLACK;
+        let reach = motion.norm() + touch;
         if !self.covers(part, start, reach) {
+            // The part of the sweep that stays inside the ball: a hit there, among the
+            // cached triangles, is the first hit of the whole sweep (no other triangle
+            // comes that close that early); none there leaves it to the whole tree.
+            let room = self.radius - (start - self.center).norm() - touch;
+            if self.has_triangles() && self.part_id == part.id() && room > 0.0 {
+                let t_cover = room / motion.norm() * (1.0 - 1e-9);
+                if let Some(h) = self.scan_cast_sphere(start, motion, radius, hint, t_cover) {
+                    return Some(h);
+                }
+            }
             part.cast_sphere(start, motion, radius)
         } else if self.has_tris {
-            self.scan_cast_sphere(start, motion, radius, hint)
+            self.scan_cast_sphere(start, motion, radius, hint, 1.0)
         } else {
             part.cast_sphere_from(start, motion, radius, &self.seeds[..self.len])
         }
@@ -315,8 +346,9 @@ impl Neighbourhood {
         self.tri_ids[..self.n_tris].iter().position(|&t| t == h)
     }
 
-    /// The cast over the cached triangles (covering the cast): the rules and the tie
-    /// break of [`Part::cast_sphere`]. The hint's triangle goes first; the others only
+    /// The cast over the cached triangles (covering the cast up to `t_max` of its
+    /// motion), its first hit at `t <= t_max`: the rules and the tie break of
+    /// [`Part::cast_sphere`]. The hint's triangle goes first; the others only
     /// where [`TriangleBounds::may_touch`] (up to the best hit so far) keeps them.
     fn scan_cast_sphere(
         &self,
@@ -324,6 +356,7 @@ impl Neighbourhood {
         motion: &Vector,
         radius: f64,
         hint: Option<u32>,
+        t_max: f64,
     ) -> Option<SphereHit> {
         let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
         if !super::non_negative(radius)
@@ -345,7 +378,7 @@ impl Neighbourhood {
             b
         };
         let mut best: Option<SphereHit> = None;
-        let mut best_t = 1.0;
+        let mut best_t = t_max;
         let mut sb = sweep_box(best_t);
         let try_slot = |k: usize, best: &mut Option<SphereHit>, best_t: &mut f64| {
             let Some(h) = cast_sphere_prepared(start, motion, radius, &self.tri_prep[k], *best_t)

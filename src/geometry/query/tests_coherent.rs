@@ -185,3 +185,103 @@ fn neighbourhood_queries_match_brute_force_along_a_walk() {
         "{scanned} of {local_casts}"
     );
 }
+
+#[test]
+fn refills_centred_ahead_last_longer_and_stay_exact_when_the_motion_turns_back() {
+    use super::local::{Neighbourhood, LEAD};
+    use crate::math::Vector;
+    let part = Part::new(grid_box(
+        Point::new(-6.0, -4.0, -1.0),
+        Point::new(6.0, 4.0, 1.5),
+        6,
+    ));
+    let (r, extra) = (0.5, 1.0);
+    let mut near = Neighbourhood::new();
+    let mut p = Point::new(-5.0, 0.3, 1.9);
+    let dir = Vector::new(1.0, 0.1, -0.05).normalize();
+    let step = 0.05;
+    let mut refills_at = Vec::new();
+    for i in 0..300 {
+        // Out along `dir`, then straight back (the lead then points the wrong way).
+        p += if i < 150 { dir * step } else { -dir * step };
+        let d = Vector::new(0.02, -0.03, -0.6);
+        let reach = d.norm() + r + 1e-6;
+        if !near.covers(&part, &p, reach) {
+            refills_at.push(i);
+        }
+        assert!(near.ensure(&part, &p, reach, &[r + extra]));
+        assert!(near.covers(&part, &p, reach));
+        let got = near.cast_sphere(&part, &p, &d, r);
+        let want = brute_cast(&part, &p, &d, r);
+        assert_eq!(
+            got.map(|h| (h.triangle, h.t)),
+            want.map(|h| (h.triangle, h.t))
+        );
+        let got = near.closest_point(&part, &p, 1.2, None);
+        let want = brute_closest(&part, &p, 1.2);
+        assert_eq!(
+            got.map(|c| (c.triangle, c.point)),
+            want.map(|c| (c.triangle, c.point))
+        );
+    }
+    // Away from the turn, a refill on the straight walk lasts past the room a ball
+    // centred on the point would have (r + extra - reach), thanks to the lead.
+    let room = r + extra - (0.6f64.hypot(0.036) + r + 1e-6);
+    let straight: Vec<_> = refills_at
+        .windows(2)
+        .filter(|w| w[0] > 0 && w[1] < 150)
+        .collect();
+    assert!(!straight.is_empty(), "{refills_at:?}");
+    for w in straight {
+        let travelled = (w[1] - w[0]) as f64 * step;
+        assert!(travelled > room * (1.0 + LEAD * 0.9), "{refills_at:?}");
+    }
+}
+
+#[test]
+fn sweeps_that_leave_the_neighbourhood_match_brute_force() {
+    use super::local::Neighbourhood;
+    let mut answered_inside = 0;
+    let mut left = 0;
+    for (name, mesh) in meshes() {
+        let part = Part::new(mesh);
+        let mut rng = Rng::new(17);
+        let mut near = Neighbourhood::new();
+        for i in 0..600 {
+            let p = if i % 3 == 0 {
+                rng.point(10.0)
+            } else {
+                // Near the surface: a point just off a random triangle.
+                let t = part
+                    .mesh()
+                    .triangle(rng.next_u64() as usize % part.triangle_count());
+                let c = Point::from((t[0].coords + t[1].coords + t[2].coords) / 3.0);
+                c + rng.direction() * rng.range(0.45, 0.7)
+            };
+            let r = 0.5;
+            // Refilled for a short reach only; the sweeps go much farther.
+            near.ensure(&part, &p, r + 0.05, &[r + 0.8, r + 0.4, r + 0.2]);
+            let d = rng.direction() * rng.range(0.05, 3.0);
+            let full = near.covers(&part, &p, d.norm() + r + 1e-6);
+            let got = near.cast_sphere_hinted(&part, &p, &d, r, None);
+            let want = brute_cast(&part, &p, &d, r);
+            match (got, want) {
+                (None, None) => {}
+                (Some(g), Some(w)) => {
+                    assert_eq!((g.triangle, g.t), (w.triangle, w.t), "{name} {p} {d}");
+                    assert_eq!(g.normal, w.normal, "{name}");
+                    assert_eq!(g.point, w.point, "{name}");
+                    // Hit within the part of the sweep the neighbourhood holds.
+                    if !full && near.has_triangles() && near.covers(&part, &(p + d * w.t), r + 1e-6)
+                    {
+                        answered_inside += 1;
+                    }
+                }
+                (g, w) => panic!("{name} {p} {d}: {g:?} vs {w:?}"),
+            }
+            left += usize::from(!full);
+        }
+    }
+    assert!(left > 500, "{left}");
+    assert!(answered_inside > 50, "{answered_inside}");
+}
