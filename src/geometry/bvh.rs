@@ -18,6 +18,8 @@ pub const SAH_DEPTH_LIMIT: u32 = 24;
 /// Size of the fixed traversal stacks the queries use; greater than any build's depth.
 pub const TRAVERSAL_STACK: usize = 64;
 const BINS: usize = 16;
+/// From this many triangles the two subtrees under the root are built on two threads.
+pub const PARALLEL_BUILD_MIN: usize = 100_000;
 
 /// One node of the hierarchy (32 bytes): its box and either two children or a range of
 /// triangles. The box is stored in f32, rounded outwards from the exact f64 bounds, so it
@@ -246,6 +248,12 @@ impl Bvh {
     /// Builds the hierarchy over the triangles given by their corners (`tris[i]` is
     /// triangle `i`). An empty list gives an empty hierarchy.
     pub fn build(tris: &[[Point; 3]]) -> Bvh {
+        Bvh::build_with(tris, PARALLEL_BUILD_MIN)
+    }
+
+    /// [`Bvh::build`], building the root's two subtrees on two threads from
+    /// `parallel_min` triangles (where the machine has two cores).
+    pub fn build_with(tris: &[[Point; 3]], parallel_min: usize) -> Bvh {
         let mut items: Vec<Item> = tris
             .iter()
             .enumerate()
@@ -276,44 +284,40 @@ impl Bvh {
         }
         let (bounds, centroids) = bounds_of(&items);
         bvh.nodes.push(bounds.node());
-        let mut work = vec![Task {
-            node: 0,
-            lo: 0,
-            hi: items.len(),
-            depth: 0,
-            centroids,
-        }];
-        while let Some(task) = work.pop() {
-            bvh.depth = bvh.depth.max(task.depth);
-            let count = task.hi - task.lo;
-            if count <= MAX_LEAF_SIZE {
-                bvh.nodes[task.node].first = task.lo as u32;
-                bvh.nodes[task.node].count = count as u32;
-                continue;
-            }
-            let range = &mut items[task.lo..task.hi];
-            let (mid, [lb, lc, rb, rc]) = split(range, &task.centroids, task.depth);
-            let left = bvh.nodes.len();
+        let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+        if items.len() < parallel_min.max(2 * MAX_LEAF_SIZE + 1) || !two_cores {
+            bvh.depth = grow(&mut bvh.nodes, &mut items, centroids, 0);
+        } else {
+            // The root's split, then its two subtrees on two threads, each into its own
+            // node list; the lists are then appended with their indices moved. The splits
+            // are the same as the one-thread build's, so the tree is too (only where the
+            // nodes sit in the array differs).
+            let (mid, [lb, lc, rb, rc]) = split(&mut items, &centroids, 0);
+            bvh.nodes[0].first = 1;
             bvh.nodes.push(lb.node());
             bvh.nodes.push(rb.node());
-            bvh.nodes[task.node].first = left as u32;
-            bvh.nodes[task.node].count = 0;
-            let depth = task.depth + 1;
-            let mid = task.lo + mid;
-            work.push(Task {
-                node: left + 1,
-                lo: mid,
-                hi: task.hi,
-                depth,
-                centroids: rc,
+            let (left, right) = items.split_at_mut(mid);
+            let ((mut ln, ld), (mut rn, rd)) = std::thread::scope(|sc| {
+                let job = sc.spawn(move || {
+                    let mut nodes = vec![rb.node()];
+                    let depth = grow(&mut nodes, right, rc, 1);
+                    (nodes, depth)
+                });
+                let mut nodes = vec![lb.node()];
+                let depth = grow(&mut nodes, left, lc, 1);
+                let other = job.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
+                ((nodes, depth), other)
             });
-            work.push(Task {
-                node: left,
-                lo: task.lo,
-                hi: mid,
-                depth,
-                centroids: lc,
-            });
+            bvh.depth = ld.max(rd);
+            // Local index 0 is the subtree's root (already at 1 or 2); the rest follow.
+            let l_base = 3;
+            let r_base = l_base + ln.len() - 1;
+            relocate(&mut ln, 1, l_base, 0);
+            relocate(&mut rn, 2, r_base, mid as u32);
+            bvh.nodes[1] = ln[0];
+            bvh.nodes[2] = rn[0];
+            bvh.nodes.extend_from_slice(&ln[1..]);
+            bvh.nodes.extend_from_slice(&rn[1..]);
         }
         bvh.order = items.iter().map(|it| it.tri).collect();
         debug_assert!((bvh.depth as usize) < TRAVERSAL_STACK);
@@ -346,6 +350,66 @@ impl Bvh {
 }
 
 /// Box and centroid bounds of `items`.
+/// Splits `items` (whose node is `nodes[0]`, at `depth`) down to leaves, appending the
+/// nodes; leaf ranges and child indices are relative to `items` and `nodes`. Returns the
+/// deepest level reached.
+fn grow(nodes: &mut Vec<BvhNode>, items: &mut [Item], centroids: Bin, depth: u32) -> u32 {
+    let mut deepest = depth;
+    let mut work = vec![Task {
+        node: 0,
+        lo: 0,
+        hi: items.len(),
+        depth,
+        centroids,
+    }];
+    while let Some(task) = work.pop() {
+        deepest = deepest.max(task.depth);
+        let count = task.hi - task.lo;
+        if count <= MAX_LEAF_SIZE {
+            nodes[task.node].first = task.lo as u32;
+            nodes[task.node].count = count as u32;
+            continue;
+        }
+        let range = &mut items[task.lo..task.hi];
+        let (mid, [lb, lc, rb, rc]) = split(range, &task.centroids, task.depth);
+        let left = nodes.len();
+        nodes.push(lb.node());
+        nodes.push(rb.node());
+        nodes[task.node].first = left as u32;
+        nodes[task.node].count = 0;
+        let depth = task.depth + 1;
+        let mid = task.lo + mid;
+        work.push(Task {
+            node: left + 1,
+            lo: mid,
+            hi: task.hi,
+            depth,
+            centroids: rc,
+        });
+        work.push(Task {
+            node: left,
+            lo: task.lo,
+            hi: mid,
+            depth,
+            centroids: lc,
+        });
+    }
+    deepest
+}
+
+/// Moves a subtree's nodes built by [`grow`] into the whole tree: its root goes to `root`,
+/// local node `i > 0` to `base + i - 1`, and its leaf ranges start `item_offset` later.
+fn relocate(nodes: &mut [BvhNode], root: u32, base: usize, item_offset: u32) {
+    let at = |i: u32| if i == 0 { root } else { (base as u32) + i - 1 };
+    for n in nodes.iter_mut() {
+        if n.count == 0 {
+            n.first = at(n.first);
+        } else {
+            n.first += item_offset;
+        }
+    }
+}
+
 fn bounds_of(items: &[Item]) -> (Bin, Bin) {
     let mut b = EMPTY_BIN;
     let mut c = EMPTY_BIN;
@@ -491,6 +555,49 @@ mod tests {
         assert!(seen.iter().all(|&s| s == 1));
         assert_eq!(max_depth, bvh.depth());
         assert!((bvh.depth() as usize) < TRAVERSAL_STACK);
+    }
+
+    /// The same tree, walked from the root, whatever the node array's layout.
+    fn same_tree(a: &Bvh, b: &Bvh, i: usize, j: usize) {
+        let (x, y) = (a.nodes[i], b.nodes[j]);
+        assert_eq!((x.min, x.max, x.count), (y.min, y.max, y.count));
+        if x.count == 0 {
+            same_tree(a, b, x.first as usize, y.first as usize);
+            same_tree(a, b, x.first as usize + 1, y.first as usize + 1);
+        } else {
+            assert_eq!(a.leaf_triangles(&x), b.leaf_triangles(&y));
+        }
+    }
+
+    #[test]
+    fn two_thread_build_gives_the_one_thread_tree() {
+        // A bumpy grid of 2 × 60 × 60 triangles, and a row: big enough to split in two.
+        let mut tris = Vec::new();
+        for i in 0..60 {
+            for j in 0..60 {
+                let z = |u: f64, v: f64| ((u * 0.7).sin() + (v * 1.3).cos()) * 2.0;
+                let p = |u: f64, v: f64| Point::new(u, v, z(u, v));
+                let (u, v) = (i as f64, j as f64);
+                tris.push([p(u, v), p(u + 1.0, v), p(u, v + 1.0)]);
+                tris.push([p(u + 1.0, v), p(u + 1.0, v + 1.0), p(u, v + 1.0)]);
+            }
+        }
+        for k in 0..500 {
+            tris.push(tri_at(k as f64 * 3.0));
+        }
+        let one = Bvh::build_with(&tris, usize::MAX);
+        let two = Bvh::build_with(&tris, 1);
+        check(&two, &tris);
+        assert_eq!(one.nodes.len(), two.nodes.len());
+        assert_eq!(one.order, two.order);
+        assert_eq!(one.depth, two.depth);
+        same_tree(&one, &two, 0, 0);
+        // Small inputs stay on one thread whatever the threshold.
+        let few = &tris[..9];
+        assert_eq!(
+            Bvh::build_with(few, 1).nodes,
+            Bvh::build_with(few, usize::MAX).nodes
+        );
     }
 
     #[test]
