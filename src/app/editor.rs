@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use super::live_stylus::LiveStylus;
 use super::pointer::{apply_touch, aux_click_point};
-use super::recovery::{decline, AutosaveConfig, PlanAutosave};
+use super::recovery::{AutosaveConfig, PlanAutosave};
 use super::session::Session;
 use super::simulate::SimState;
 use super::stylus::{touch_along_ray, Touch};
@@ -360,83 +360,6 @@ impl Editor {
                     self.clamp_selection();
                 }
             }
-        }
-    }
-
-    /// Writes the recovery file when due (`force`: skip the once-a-second limit).
-    /// Returns whether it wrote.
-    pub fn poll_autosave(&mut self, now: Instant, force: bool) -> bool {
-        if self.recovery_offer.is_some() {
-            return false; // the operator has not answered yet: keep that file as it is
-        }
-        let (Some(a), Some(s)) = (&mut self.autosave, &self.session) else {
-            return false;
-        };
-        match a.poll(now, &s.plan, force) {
-            Ok(wrote) => wrote,
-            Err(e) => {
-                self.message = format!("autosave: {e}");
-                false
-            }
-        }
-    }
-
-    /// On exit: unsaved changes go to the recovery file.
-    pub fn quit_autosave(&mut self) {
-        if self.recovery_offer.is_some() {
-            return;
-        }
-        if let (Some(a), Some(s)) = (&mut self.autosave, &self.session) {
-            if let Err(e) = a.quit(Instant::now(), &s.plan) {
-                self.message = format!("autosave on quit: {e}");
-            }
-        }
-    }
-
-    /// Takes the offered recovered plan (an undoable edit when it is on the same part;
-    /// on another part its scene is built first).
-    pub fn accept_recovery(&mut self) {
-        let Some(rec) = self.recovery_offer.take() else {
-            return;
-        };
-        let Some(s) = &mut self.session else { return };
-        if rec.plan.part == s.plan.part {
-            let plan = rec.plan.clone();
-            let _ = s.workspace.history.edit(&mut s.plan, |p| {
-                *p = plan;
-                p.normalize_legs();
-                Ok::<_, ActionError>(())
-            });
-            refresh_magnets(&s.plan, &mut s.scene);
-        } else {
-            let anchor = s.plan_path.clone().unwrap_or_else(|| rec.path.clone());
-            match Session::with_plan(rec.plan.clone(), &anchor) {
-                Ok(mut n) => {
-                    n.plan_path = s.plan_path.clone();
-                    let data = PartMeshData::with_crease(n.scene.part.mesh(), self.crease_deg);
-                    *s = n;
-                    self.remesh = None;
-                    self.pending_part = Some(data);
-                    self.fit_pending = true;
-                }
-                Err(e) => {
-                    self.message = format!("cannot restore the recovered plan: {e:#}");
-                    self.recovery_offer = Some(rec);
-                    return;
-                }
-            }
-        }
-        self.generation += 1;
-        self.message = format!("restored the plan recovered from {}", rec.path.display());
-    }
-
-    /// Declines the offered recovered plan; its file is removed.
-    pub fn decline_recovery(&mut self) {
-        if let Some(rec) = self.recovery_offer.take() {
-            self.message = match decline(&rec) {
-                Ok(()) => "discarded the recovered plan".into(),
-                Err(e) => format!("cannot remove the recovery file: {e}"),
-            };
         }
     }
 

@@ -6,10 +6,14 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use super::editor::Editor;
+use super::session::Session;
+use crate::path::workspace::{refresh_magnets, ActionError};
 use crate::plan::Plan;
 use crate::project::autosave::{
     discard_recovery, find_recovery, untitled_recovery_path, Autosave, Recovered, DEFAULT_INTERVAL,
 };
+use crate::render::part_mesh::PartMeshData;
 
 /// How often the UI loop looks at the plan for autosave.
 pub const POLL_EVERY: Duration = Duration::from_secs(1);
@@ -106,4 +110,84 @@ impl PlanAutosave {
 /// The operator declined a recovered plan: its file goes.
 pub fn decline(recovered: &Recovered) -> Result<(), String> {
     discard_recovery(&recovered.path).map_err(|e| e.to_string())
+}
+
+/// The editor's autosave and recovery commands.
+impl Editor {
+    /// Writes the recovery file when due (`force`: skip the once-a-second limit).
+    /// Returns whether it wrote.
+    pub fn poll_autosave(&mut self, now: Instant, force: bool) -> bool {
+        if self.recovery_offer.is_some() {
+            return false; // the operator has not answered yet: keep that file as it is
+        }
+        let (Some(a), Some(s)) = (&mut self.autosave, &self.session) else {
+            return false;
+        };
+        match a.poll(now, &s.plan, force) {
+            Ok(wrote) => wrote,
+            Err(e) => {
+                self.message = format!("autosave: {e}");
+                false
+            }
+        }
+    }
+
+    /// On exit: unsaved changes go to the recovery file.
+    pub fn quit_autosave(&mut self) {
+        if self.recovery_offer.is_some() {
+            return;
+        }
+        if let (Some(a), Some(s)) = (&mut self.autosave, &self.session) {
+            if let Err(e) = a.quit(Instant::now(), &s.plan) {
+                self.message = format!("autosave on quit: {e}");
+            }
+        }
+    }
+
+    /// Takes the offered recovered plan (an undoable edit when it is on the same part;
+    /// on another part its scene is built first).
+    pub fn accept_recovery(&mut self) {
+        let Some(rec) = self.recovery_offer.take() else {
+            return;
+        };
+        let Some(s) = &mut self.session else { return };
+        if rec.plan.part == s.plan.part {
+            let plan = rec.plan.clone();
+            let _ = s.workspace.history.edit(&mut s.plan, |p| {
+                *p = plan;
+                p.normalize_legs();
+                Ok::<_, ActionError>(())
+            });
+            refresh_magnets(&s.plan, &mut s.scene);
+        } else {
+            let anchor = s.plan_path.clone().unwrap_or_else(|| rec.path.clone());
+            match Session::with_plan(rec.plan.clone(), &anchor) {
+                Ok(mut n) => {
+                    n.plan_path = s.plan_path.clone();
+                    let data = PartMeshData::with_crease(n.scene.part.mesh(), self.crease_deg);
+                    *s = n;
+                    self.remesh = None;
+                    self.pending_part = Some(data);
+                    self.fit_pending = true;
+                }
+                Err(e) => {
+                    self.message = format!("cannot restore the recovered plan: {e:#}");
+                    self.recovery_offer = Some(rec);
+                    return;
+                }
+            }
+        }
+        self.scene_changed();
+        self.message = format!("restored the plan recovered from {}", rec.path.display());
+    }
+
+    /// Declines the offered recovered plan; its file is removed.
+    pub fn decline_recovery(&mut self) {
+        if let Some(rec) = self.recovery_offer.take() {
+            self.message = match decline(&rec) {
+                Ok(()) => "discarded the recovered plan".into(),
+                Err(e) => format!("cannot remove the recovery file: {e}"),
+            };
+        }
+    }
 }

@@ -1,0 +1,146 @@
+use super::*;
+
+fn tri_at(x: f64) -> [Point; 3] {
+    [
+        Point::new(x, 0.0, 0.0),
+        Point::new(x, 1.0, 0.0),
+        Point::new(x, 0.0, 1.0),
+    ]
+}
+
+/// Every triangle appears in exactly one leaf, leaves hold at most 4, and every node's
+/// box encloses its children / triangles.
+fn check(bvh: &Bvh, tris: &[[Point; 3]]) {
+    let mut seen = vec![0u32; tris.len()];
+    let mut stack = vec![(0usize, 0u32)];
+    let mut max_depth = 0;
+    while let Some((ni, depth)) = stack.pop() {
+        max_depth = max_depth.max(depth);
+        let n = bvh.nodes()[ni];
+        let (nmin, nmax) = n.bounds();
+        let inside =
+            |lo: &[f64; 3], hi: &[f64; 3]| (0..3).all(|k| nmin[k] <= lo[k] && nmax[k] >= hi[k]);
+        if n.is_leaf() {
+            assert!(n.count as usize <= MAX_LEAF_SIZE);
+            for &t in bvh.leaf_triangles(&n) {
+                seen[t as usize] += 1;
+                for p in &tris[t as usize] {
+                    let c = [p.x, p.y, p.z];
+                    assert!(inside(&c, &c));
+                }
+            }
+        } else {
+            for c in [n.first as usize, n.first as usize + 1] {
+                let ch = bvh.nodes()[c];
+                let (cmin, cmax) = ch.bounds();
+                assert!(inside(&cmin, &cmax));
+                stack.push((c, depth + 1));
+            }
+        }
+    }
+    assert!(seen.iter().all(|&s| s == 1));
+    assert_eq!(max_depth, bvh.depth());
+    assert!((bvh.depth() as usize) < TRAVERSAL_STACK);
+}
+
+/// The same tree, walked from the root, whatever the node array's layout.
+fn same_tree(a: &Bvh, b: &Bvh, i: usize, j: usize) {
+    let (x, y) = (a.nodes[i], b.nodes[j]);
+    assert_eq!((x.min, x.max, x.count), (y.min, y.max, y.count));
+    if x.count == 0 {
+        same_tree(a, b, x.first as usize, y.first as usize);
+        same_tree(a, b, x.first as usize + 1, y.first as usize + 1);
+    } else {
+        assert_eq!(a.leaf_triangles(&x), b.leaf_triangles(&y));
+    }
+}
+
+#[test]
+fn two_thread_build_gives_the_one_thread_tree() {
+    // A bumpy grid of 2 × 60 × 60 triangles, and a row: big enough to split in two.
+    let mut tris = Vec::new();
+    for i in 0..60 {
+        for j in 0..60 {
+            let z = |u: f64, v: f64| ((u * 0.7).sin() + (v * 1.3).cos()) * 2.0;
+            let p = |u: f64, v: f64| Point::new(u, v, z(u, v));
+            let (u, v) = (i as f64, j as f64);
+            tris.push([p(u, v), p(u + 1.0, v), p(u, v + 1.0)]);
+            tris.push([p(u + 1.0, v), p(u + 1.0, v + 1.0), p(u, v + 1.0)]);
+        }
+    }
+    for k in 0..500 {
+        tris.push(tri_at(k as f64 * 3.0));
+    }
+    let one = Bvh::build_with(&tris, usize::MAX);
+    let two = Bvh::build_with(&tris, 1);
+    check(&two, &tris);
+    assert_eq!(one.nodes.len(), two.nodes.len());
+    assert_eq!(one.order, two.order);
+    assert_eq!(one.depth, two.depth);
+    same_tree(&one, &two, 0, 0);
+    // Small inputs stay on one thread whatever the threshold.
+    let few = &tris[..9];
+    assert_eq!(
+        Bvh::build_with(few, 1).nodes,
+        Bvh::build_with(few, usize::MAX).nodes
+    );
+}
+
+#[test]
+fn uniform_row_is_balanced() {
+    let tris: Vec<_> = (0..1000).map(|i| tri_at(i as f64)).collect();
+    let bvh = Bvh::build(&tris);
+    check(&bvh, &tris);
+    assert!(bvh.depth() <= 12, "depth {}", bvh.depth());
+}
+
+#[test]
+fn exponential_spacing_stays_within_stack() {
+    // SAH puts one far-away triangle per level here; the depth limit must kick in.
+    let tris: Vec<_> = (0..3000).map(|i| tri_at(1.02f64.powi(i))).collect();
+    let bvh = Bvh::build(&tris);
+    check(&bvh, &tris);
+}
+
+#[test]
+fn coincident_and_tiny_inputs() {
+    let same: Vec<_> = (0..37).map(|_| tri_at(0.0)).collect();
+    check(&Bvh::build(&same), &same);
+    let one = vec![tri_at(3.0)];
+    let bvh = Bvh::build(&one);
+    check(&bvh, &one);
+    assert_eq!(bvh.nodes().len(), 1);
+    assert!(Bvh::build(&[]).nodes().is_empty());
+}
+
+#[test]
+fn f32_rounding_goes_outwards() {
+    for v in [
+        0.1, -0.1, 1e-30, -1e-50, 0.0, 3.0, 1e300, -1e300, 123.456789,
+    ] {
+        assert!(
+            f64::from(f32_down(v)) <= v && f64::from(f32_up(v)) >= v,
+            "{v}"
+        );
+        assert!(f32_down(v) <= f32_up(v));
+    }
+    assert_eq!(f32_down(0.5), 0.5);
+    assert_eq!(f32_up(0.5), 0.5);
+}
+
+#[test]
+fn segment_entry_matches_geometry() {
+    let n = BvhNode {
+        min: [0.0; 3],
+        max: [1.0; 3],
+        first: 0,
+        count: 1,
+    };
+    let s = Point::new(-2.0, 0.5, 0.5);
+    let t = n.segment_entry(&s, &[4.0, 0.0, 0.0], 0.0, 1.0);
+    assert_eq!(t, Some(0.5));
+    assert_eq!(n.segment_entry(&s, &[4.0, 0.0, 0.0], 0.0, 0.4), None);
+    assert_eq!(n.segment_entry(&s, &[4.0, 0.0, 0.0], 1.0, 1.0), Some(0.25));
+    assert_eq!(n.segment_entry(&s, &[0.0, 1.0, 0.0], 0.0, 1.0), None);
+    assert_eq!(n.distance_squared(&s), 4.0);
+}
