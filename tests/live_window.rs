@@ -379,3 +379,47 @@ fn a_dhd_device_teaches_a_path_the_drive_resamples_at_1_khz() {
     }
     live(&mut ed).stop().unwrap();
 }
+
+#[test]
+fn a_dhd_device_is_recentred_above_a_newly_opened_part() {
+    let _one = serial();
+    let stub = build_stub("dhd_stub.c", "libdhd.so");
+    stub.set_motion([0.0; 3], [0.0; 3], 1); // the handle held at the device's centre
+    let mut ed = editor(DeviceKind::Dhd, Some(stub.path.clone()), ViewPreset::Iso);
+    // Polls until the device's centre shows at `want` (the HIP of a handle at rest).
+    let wait_hip = |ed: &mut Editor, want: hvcmm::math::Point| {
+        let t0 = Instant::now();
+        loop {
+            ed.poll_live();
+            let s = *live(ed).snapshot();
+            if s.sampled && (s.hip - want).norm() < 1e-6 {
+                return;
+            }
+            assert!(
+                t0.elapsed() < Duration::from_secs(5),
+                "HIP {} never reached {want}",
+                s.hip
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    };
+    let first = ed.rest_tip.unwrap();
+    wait_hip(&mut ed, first);
+    // Another part, 200 mm wide and 100 mm tall: its rest point is elsewhere, and the
+    // device's workspace follows it.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("big.stl");
+    let mesh = hvcmm::geometry::shapes::box_mesh(
+        hvcmm::math::Point::new(0.0, 0.0, 0.0),
+        hvcmm::math::Point::new(200.0, 80.0, 100.0),
+    );
+    std::fs::write(&path, hvcmm::geometry::stl_write::binary_stl(&mesh)).unwrap();
+    ed.open_now(&path).unwrap();
+    let second = ed.rest_tip.unwrap();
+    assert!((second - first).norm() > 10.0, "{first} {second}");
+    wait_hip(&mut ed, second);
+    assert!(ed.live_active());
+    live(&mut ed).stop().unwrap();
+    let last = stub.forces().last().unwrap().2;
+    assert_eq!(last, [0.0; 3], "zero force at the end");
+}

@@ -171,6 +171,8 @@ pub struct LiveStylus {
     error: Option<String>,
     report: Option<ServoReport>,
     published: Option<(u64, GeometryKey)>,
+    /// Where a haptic device's workspace was centred when it was opened (machine frame).
+    centred_at: Option<Point>,
     last: Snapshot,
 }
 
@@ -184,6 +186,7 @@ impl LiveStylus {
             error: None,
             report: None,
             published: None,
+            centred_at: None,
             last: Snapshot::default(),
         }
     }
@@ -247,6 +250,21 @@ impl LiveStylus {
         report.or_else(|| self.report.clone())
     }
 
+    /// A haptic device opened for another part's rest point: closed (force to zero) so
+    /// the next poll opens it again with its workspace centred on the new part; the force
+    /// ramps up from zero as at any start.
+    fn recentre(&mut self, rest: Point) {
+        let stale =
+            self.mouse.is_none() && self.centred_at.is_some_and(|c| (c - rest).norm() > 1e-9);
+        if stale {
+            if let Some(s) = self.servo.take() {
+                self.report = Some(s.stop());
+            }
+            self.centred_at = None;
+            self.published = None;
+        }
+    }
+
     fn start(&mut self, scene: &HapticScene, rest: Point) -> Result<(), String> {
         let device: Box<dyn HapticDevice> = match self.opts.device {
             DeviceKind::Mouse => {
@@ -264,8 +282,12 @@ impl LiveStylus {
                 });
                 Box::new(dev)
             }
-            k => open_vendor(k.name(), self.opts.lib.as_deref(), rest.coords)
-                .map_err(|e| e.to_string())?,
+            k => {
+                let dev = open_vendor(k.name(), self.opts.lib.as_deref(), rest.coords)
+                    .map_err(|e| e.to_string())?;
+                self.centred_at = Some(rest);
+                dev
+            }
         };
         match LiveServo::spawn(device, scene.clone(), self.opts.config()) {
             Ok(s) => {
@@ -345,6 +367,7 @@ impl Editor {
         let Some(s) = &self.session else { return };
         let rest = self.rest_tip.unwrap_or_else(|| s.default_tip());
         let generation = self.scene_generation();
+        live.recentre(rest);
         if live.servo.is_none() {
             if live.error.is_some() {
                 return;
