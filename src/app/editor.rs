@@ -150,7 +150,9 @@ impl Editor {
             recovery_offer: None,
             browse_dir: PathBuf::from("."),
             file_dialog: None,
-            recent_folders: RecentFolders::default(),
+            recent_folders: RecentFolders::default_file()
+                .map(|f| RecentFolders::load(&f))
+                .unwrap_or_default(),
             crease_deg: DEFAULT_CREASE_DEG,
             remesh: None,
             widgets: BTreeMap::new(),

@@ -110,6 +110,42 @@ impl RecentFolders {
     pub fn list(&self) -> &[PathBuf] {
         &self.folders
     }
+
+    /// Where the list is kept between runs: `recent_folders.txt` in HVCMM's state folder
+    /// (`$XDG_STATE_HOME/hvcmm`, else `~/.local/state/hvcmm`).
+    pub fn default_file() -> Option<PathBuf> {
+        crate::project::autosave::state_dir().map(|d| d.join("recent_folders.txt"))
+    }
+
+    /// The list kept in `file`, one folder a line; a missing or unreadable file gives an
+    /// empty list, and folders that no longer exist are left out.
+    pub fn load(file: &Path) -> RecentFolders {
+        let text = std::fs::read(file).unwrap_or_default();
+        let mut r = RecentFolders::default();
+        for line in String::from_utf8_lossy(&text).lines().rev() {
+            let dir = Path::new(line);
+            if !line.is_empty() && dir.is_absolute() && dir.is_dir() {
+                r.push(dir);
+            }
+        }
+        r
+    }
+
+    /// Writes the list to `file` (atomically; the folder is made if needed). Folders
+    /// whose path is not UTF-8 or holds a line break are not kept.
+    pub fn save(&self, file: &Path) -> std::io::Result<()> {
+        if let Some(dir) = file.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        let mut text = String::new();
+        for f in &self.folders {
+            if let Some(s) = f.to_str().filter(|s| !s.contains(['\n', '\r'])) {
+                text.push_str(s);
+                text.push('\n');
+            }
+        }
+        crate::project::write_atomic(file, text.as_bytes())
+    }
 }
 
 /// The dialog's state.

@@ -237,3 +237,34 @@ fn sizes_and_dates_read_as_people_write_them() {
     assert_eq!(format_time(at(951_827_640)), "2000-02-29 12:34");
     assert_eq!(format_time(at(1_735_689_540)), "2024-12-31 23:59");
 }
+
+#[test]
+fn recent_folders_are_kept_between_runs_and_gone_folders_dropped() {
+    let root = tempfile::tempdir().unwrap();
+    let (a, b, gone) = (
+        root.path().join("a"),
+        root.path().join("b"),
+        root.path().join("gone"),
+    );
+    for d in [&a, &b, &gone] {
+        std::fs::create_dir(d).unwrap();
+    }
+    let mut r = RecentFolders::default();
+    r.push(&gone);
+    r.push(&a);
+    r.push(&b); // most recent first: b, a, gone
+    let file = root.path().join("state/hvcmm/recent_folders.txt");
+    r.save(&file).unwrap();
+    assert_eq!(RecentFolders::load(&file), r);
+    // A folder removed since, a relative path and a blank line are left out; the order
+    // stays most recent first.
+    std::fs::remove_dir(&gone).unwrap();
+    let text = std::fs::read_to_string(&file).unwrap() + "\nrelative/dir\n\n";
+    std::fs::write(&file, text).unwrap();
+    let back = RecentFolders::load(&file);
+    assert_eq!(back.list(), &[b.clone(), a.clone()]);
+    // A missing or non-UTF-8 file is an empty list, never an error.
+    assert!(RecentFolders::load(&root.path().join("none.txt")).list().is_empty());
+    std::fs::write(&file, [0xff, 0xfe, b'\n']).unwrap();
+    assert!(RecentFolders::load(&file).list().is_empty());
+}

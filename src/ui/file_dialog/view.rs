@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 
 use egui::{Color32, Key, Modifiers, TextEdit, Ui};
 
-use super::{format_size, format_time, DialogMode, Entry, FileDialog, Outcome, SortBy};
+use super::{
+    format_size, format_time, DialogMode, Entry, FileDialog, Outcome, RecentFolders, SortBy,
+};
 use crate::app::editor::Editor;
 use crate::geometry::Units;
 use crate::ui::toolbar::tracked;
@@ -77,6 +79,14 @@ pub fn show(ui: &Ui, ed: &mut Editor) {
 fn finish(ed: &mut Editor, mode: DialogMode, path: &Path) {
     if let Some(dir) = path.parent() {
         ed.recent_folders.push(dir);
+        if let Some(file) = RecentFolders::default_file() {
+            if let Err(e) = ed.recent_folders.save(&file) {
+                eprintln!(
+                    "hvcmm: cannot keep the recent folders in {}: {e}",
+                    file.display()
+                );
+            }
+        }
     }
     match mode {
         DialogMode::Open => {
