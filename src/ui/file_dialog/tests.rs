@@ -264,7 +264,9 @@ fn recent_folders_are_kept_between_runs_and_gone_folders_dropped() {
     let back = RecentFolders::load(&file);
     assert_eq!(back.list(), &[b.clone(), a.clone()]);
     // A missing or non-UTF-8 file is an empty list, never an error.
-    assert!(RecentFolders::load(&root.path().join("none.txt")).list().is_empty());
+    assert!(RecentFolders::load(&root.path().join("none.txt"))
+        .list()
+        .is_empty());
     std::fs::write(&file, [0xff, 0xfe, b'\n']).unwrap();
     assert!(RecentFolders::load(&file).list().is_empty());
 }
