@@ -12,7 +12,7 @@
 
 mod xvfb_support;
 
-use std::io::{BufRead, BufReader};
+use std::io::BufReader;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::sync::mpsc::Receiver;
@@ -24,7 +24,7 @@ use hvcmm::geometry::Units;
 use hvcmm::plan::capture::{capture_click, ClickOutcome};
 use hvcmm::render::shot::machine_aabb;
 use hvcmm::render::{Camera, ViewPreset, ViewRect};
-use xvfb_support::{have, Reap};
+use xvfb_support::{app_command, have, stdout_lines, widget_line, Reap};
 
 /// The application's stdout, with the widget positions it reported.
 struct Ui {
@@ -37,14 +37,11 @@ struct Ui {
 
 impl Ui {
     fn take(&mut self, line: String) {
-        if let Some(rest) = line.strip_prefix("hvcmm: widget ") {
-            if let Some(name) = rest.strip_suffix(" gone") {
-                self.widgets.remove(name);
-            } else if let Some((name, at)) = rest.rsplit_once(" at ") {
-                let (x, y) = at.split_once(',').unwrap();
-                let p = (x.parse().unwrap(), y.parse().unwrap());
-                self.widgets.insert(name.to_string(), p);
-            }
+        if let Some((name, at)) = widget_line(&line) {
+            match at {
+                Some(p) => self.widgets.insert(name.to_string(), p),
+                None => self.widgets.remove(name),
+            };
         } else if let Some(m) = line.strip_prefix("hvcmm: message ") {
             self.messages.push(m.to_string());
         }
@@ -158,31 +155,17 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
     let dir = tempfile::tempdir().unwrap();
     let _xvfb = xvfb_support::start_xvfb(dir.path(), 250, "1500x1100x24");
     let display = _xvfb.name.clone();
-    let runtime = _xvfb.runtime.clone();
     let (w, h) = (1400u32, 1000u32);
     let mut app = Reap(
-        Command::new(env!("CARGO_BIN_EXE_hvcmm"))
+        app_command(&_xvfb, &dir.path().join("state"))
             .args(["--report-ui", "--size", &format!("{w}x{h}")])
             .current_dir(dir.path())
-            .env("DISPLAY", &display)
-            .env("XDG_RUNTIME_DIR", &runtime)
-            .env("XDG_STATE_HOME", dir.path().join("state"))
-            .env(
-                "WGPU_BACKEND",
-                std::env::var("WGPU_BACKEND").unwrap_or("vulkan".into()),
-            )
             .stdout(Stdio::piped())
             .stderr(std::fs::File::create(dir.path().join("stderr.txt")).unwrap())
             .spawn()
             .expect("hvcmm starts"),
     );
-    let stdout = app.0.stdout.take().unwrap();
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            let _ = tx.send(line);
-        }
-    });
+    let rx = stdout_lines(&mut app);
     let mut ui = Ui {
         rx,
         widgets: Default::default(),

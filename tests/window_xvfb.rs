@@ -8,7 +8,7 @@
 mod live_support;
 mod xvfb_support;
 
-use std::io::{BufRead, BufReader};
+use std::io::BufReader;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
@@ -16,7 +16,7 @@ use std::time::Duration;
 use hvcmm::app::session::{sample_part_path, Session};
 use hvcmm::geometry::Units;
 use hvcmm::render::{Camera, ViewPreset, ViewRect};
-use xvfb_support::{have, Reap};
+use xvfb_support::{app_command, have, stdout_lines, widget_line, Reap};
 
 fn read_png(path: &Path) -> (u32, u32, Vec<u8>, usize) {
     let decoder = png::Decoder::new(BufReader::new(std::fs::File::open(path).unwrap()));
@@ -30,35 +30,20 @@ fn read_png(path: &Path) -> (u32, u32, Vec<u8>, usize) {
 /// Starts `hvcmm ARGS --exit-after-frames 100000` on `display`; its stdout lines arrive on
 /// the receiver.
 fn start_app(
-    display: &str,
-    runtime: &Path,
+    display: &xvfb_support::Display,
     dir: &Path,
     args: &[&str],
 ) -> (Reap, std::sync::mpsc::Receiver<String>) {
     let mut app = Reap(
-        Command::new(env!("CARGO_BIN_EXE_hvcmm"))
+        app_command(display, &dir.join("state"))
             .args(["--exit-after-frames", "100000"])
             .args(args)
-            .env("DISPLAY", display)
-            .env("XDG_RUNTIME_DIR", runtime)
-            // Autosave of the untitled plan goes to the test's folder, not the user's.
-            .env("XDG_STATE_HOME", dir.join("state"))
-            .env(
-                "WGPU_BACKEND",
-                std::env::var("WGPU_BACKEND").unwrap_or("vulkan".into()),
-            )
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
             .spawn()
             .expect("hvcmm starts"),
     );
-    let stdout = app.0.stdout.take().unwrap();
-    let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-            let _ = tx.send(line);
-        }
-    });
+    let rx = stdout_lines(&mut app);
     (app, rx)
 }
 
@@ -96,20 +81,16 @@ fn the_window_opens_on_the_sample_part_and_shows_it() {
     let dir = tempfile::tempdir().unwrap();
     let xvfb = xvfb_support::start_xvfb(dir.path(), 50, "1600x1000x24");
     let display = xvfb.name.clone();
-    let runtime = xvfb.runtime.clone();
-    let (mut app, rx) = start_app(&display, &runtime, dir.path(), &["--report-ui"]);
+    let (mut app, rx) = start_app(&xvfb, dir.path(), &["--report-ui"]);
     // The central viewport's corners ("hvcmm: widget viewport:min at X,Y"), window pixels.
     let mut corners = std::collections::BTreeMap::new();
     let ready = loop {
         match rx.recv_timeout(Duration::from_secs(120)) {
             Ok(line) if line.contains("window ready") => break Some(line),
             Ok(line) => {
-                if let Some(rest) = line.strip_prefix("hvcmm: widget viewport:") {
-                    if let Some((name, at)) = rest.split_once(" at ") {
-                        let xy: Vec<f64> = at.split(',').filter_map(|t| t.parse().ok()).collect();
-                        if xy.len() == 2 {
-                            corners.insert(name.to_string(), (xy[0], xy[1]));
-                        }
+                if let Some((name, Some((x, y)))) = widget_line(&line) {
+                    if let Some(corner) = name.strip_prefix("viewport:") {
+                        corners.insert(corner.to_string(), (x as f64, y as f64));
                     }
                 }
             }
@@ -192,8 +173,7 @@ fn the_window_runs_the_servo_on_the_dhd_stub_and_shows_its_status() {
     let dir = tempfile::tempdir().unwrap();
     let xvfb = xvfb_support::start_xvfb(dir.path(), 50, "1280x800x24");
     let (mut app, rx) = start_app(
-        &xvfb.name,
-        &xvfb.runtime,
+        &xvfb,
         dir.path(),
         &[
             "--device",

@@ -71,3 +71,43 @@ pub fn start_xvfb(dir: &Path, base: u32, screen: &str) -> Display {
         _server: server,
     }
 }
+
+/// `hvcmm` set up to run on `display`: its runtime folder, the software-Vulkan backend
+/// unless WGPU_BACKEND says otherwise, and autosave of untitled plans into `state` (the
+/// test's folder, not the user's).
+pub fn app_command(display: &Display, state: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_hvcmm"));
+    c.env("DISPLAY", &display.name)
+        .env("XDG_RUNTIME_DIR", &display.runtime)
+        .env("XDG_STATE_HOME", state)
+        .env(
+            "WGPU_BACKEND",
+            std::env::var("WGPU_BACKEND").unwrap_or("vulkan".into()),
+        );
+    c
+}
+
+/// The lines the child prints on its (piped) stdout, as they come.
+pub fn stdout_lines(app: &mut Reap) -> std::sync::mpsc::Receiver<String> {
+    use std::io::{BufRead, BufReader};
+    let stdout = app.0.stdout.take().expect("stdout is piped");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    rx
+}
+
+/// What a `--report-ui` widget line says: `hvcmm: widget NAME at X,Y` gives the name and
+/// its window pixel, `hvcmm: widget NAME gone` the name and `None`.
+pub fn widget_line(line: &str) -> Option<(&str, Option<(i64, i64)>)> {
+    let rest = line.strip_prefix("hvcmm: widget ")?;
+    if let Some(name) = rest.strip_suffix(" gone") {
+        return Some((name, None));
+    }
+    let (name, at) = rest.rsplit_once(" at ")?;
+    let (x, y) = at.split_once(',')?;
+    Some((name, Some((x.parse().ok()?, y.parse().ok()?))))
+}
