@@ -144,12 +144,18 @@ fn a_person_with_a_mouse_opens_a_testdata_part_plans_six_points_and_gets_it_back
         env!("CARGO_MANIFEST_DIR"),
         "/../shared/testdata/parts"
     ));
-    if !(have("Xvfb") && have("import") && have("xdotool") && parts.exists()) {
+    // The test data sits beside the repository, not in it: without it the test skips
+    // like every testdata test; HVCMM_REQUIRE_GPU only makes the tools compulsory.
+    if !parts.exists() {
+        eprintln!("note: person test skipped: {} not found", parts.display());
+        return;
+    }
+    if !(have("Xvfb") && have("import") && have("xdotool")) {
         assert!(
             !required,
-            "HVCMM_REQUIRE_GPU is set but Xvfb, xdotool, import or testdata is missing"
+            "HVCMM_REQUIRE_GPU is set but Xvfb, xdotool or import is missing"
         );
-        eprintln!("note: person test skipped: needs Xvfb, xdotool, import and ../shared/testdata");
+        eprintln!("note: person test skipped: needs Xvfb, xdotool and import");
         return;
     }
     let dir = tempfile::tempdir().unwrap();
