@@ -130,6 +130,9 @@ enum Command {
         json: Option<PathBuf>,
         #[arg(long, default_value = "mm")]
         units: Units,
+        /// Run the tick pass this many times, each from a fresh servo.
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
     },
     /// Write points.csv (a sliding 1 kHz trajectory) and segments.csv for `hvcmm bench`.
     BenchInputs {
@@ -503,12 +506,14 @@ fn run(cli: Cli) -> Result<()> {
             segments,
             json,
             units,
+            repeat,
         }) => hvcmm::bench::cli_bench(
             hvcmm::bench::BenchConfig {
                 part,
                 points,
                 segments,
                 units,
+                repeat,
             },
             json.as_deref(),
         ),

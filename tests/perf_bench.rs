@@ -79,6 +79,7 @@ fn bench_run_reports_every_kind() {
         points: dir.path().join("points.csv"),
         segments: Some(dir.path().join("segments.csv")),
         units: Units::Mm,
+        repeat: 1,
     };
     let r = run(&config).unwrap();
     for t in [
@@ -109,6 +110,17 @@ fn bench_run_reports_every_kind() {
     ] {
         assert!(json.contains(key), "{key} missing in {json}");
     }
+    // Repeated, the tick pass runs from a fresh servo each time: the same contacts, twice
+    // the ticks and the cache's counts.
+    let twice = run(&BenchConfig {
+        repeat: 2,
+        ..config.clone()
+    })
+    .unwrap();
+    assert_eq!(twice.tick.n, 5000);
+    assert_eq!(twice.contact_ticks, 2 * r.contact_ticks);
+    assert_eq!(twice.near.ensures, 2 * r.near.ensures);
+    assert_eq!(twice.near.refills, 2 * r.near.refills);
     let bad = BenchConfig {
         points: dir.path().join("missing.csv"),
         ..config

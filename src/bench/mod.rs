@@ -27,7 +27,7 @@ use crate::haptics::{Contact, HapticScene, Servo};
 use crate::machine::{AssemblyTemplate, Catalog, HeadAngles};
 use crate::math::{Isometry, Point, Vector};
 use probe::ProbeQueries;
-use stats::{peak_rss_mb, time_each, Timing};
+use stats::{peak_rss_mb, time_each, time_each_nanos, Timing};
 
 /// What to benchmark.
 #[derive(Clone, Debug)]
@@ -36,6 +36,9 @@ pub struct BenchConfig {
     pub points: PathBuf,
     pub segments: Option<PathBuf>,
     pub units: Units,
+    /// Times the tick pass runs over the points, each from a fresh servo (more ticks for
+    /// the p99 and for a profiler; the other query kinds run once).
+    pub repeat: usize,
 }
 
 /// The figures of one run.
@@ -173,15 +176,18 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport> {
     time_queries(&part, &points, segments.as_deref(), &mut report);
     let scene = bench_scene(part.clone())?;
     let samples = samples_along(&points);
-    let mut servo = Servo::new();
+    let mut ns = Vec::with_capacity(samples.len() * config.repeat.max(1));
     let mut contacts = 0usize;
-    let (tick, _) = time_each(&samples, |s| {
-        let out = servo.tick(&scene, s);
-        contacts += usize::from(!matches!(out.contact, Contact::None));
-        out.force.x
-    });
-    report.tick = tick;
-    report.near = servo.near_stats();
+    for _ in 0..config.repeat.max(1) {
+        let mut servo = Servo::new();
+        ns.extend(time_each_nanos(&samples, |s| {
+            let out = servo.tick(&scene, s);
+            contacts += usize::from(!matches!(out.contact, Contact::None));
+            out.force.x
+        }));
+        report.near = report.near.plus(&servo.near_stats());
+    }
+    report.tick = Timing::from_nanos(ns);
     report.contact_ticks = contacts;
     report.peak_rss_mb = peak_rss_mb().unwrap_or(f64::NAN);
     Ok(report)

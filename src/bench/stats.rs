@@ -39,15 +39,21 @@ impl Timing {
 /// Calls `f` once per item, timing each call on its own; returns the timing and the sum of
 /// what `f` returned (kept so the work cannot be optimised away).
 pub fn time_each<T, R: Into<f64>>(items: &[T], mut f: impl FnMut(&T) -> R) -> (Timing, f64) {
-    let mut ns = Vec::with_capacity(items.len());
     let mut sum = 0.0;
+    let ns = time_each_nanos(items, |it| sum += f(it).into());
+    (Timing::from_nanos(ns), sum)
+}
+
+/// Calls `f` once per item and returns each call's time, ns (what `f` returns goes
+/// through `black_box`, so the work cannot be optimised away).
+pub fn time_each_nanos<T, R>(items: &[T], mut f: impl FnMut(&T) -> R) -> Vec<u64> {
+    let mut ns = Vec::with_capacity(items.len());
     for it in items {
         let t0 = Instant::now();
-        let r = std::hint::black_box(f(it));
+        std::hint::black_box(f(it));
         ns.push(t0.elapsed().as_nanos() as u64);
-        sum += r.into();
     }
-    (Timing::from_nanos(ns), sum)
+    ns
 }
 
 /// Peak resident set size of this process, MB (`VmHWM` in /proc/self/status), where the

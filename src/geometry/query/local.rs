@@ -72,6 +72,21 @@ pub struct NearStats {
     pub tree_long: u64,
 }
 
+impl NearStats {
+    /// The counts of two runs together.
+    pub fn plus(&self, o: &NearStats) -> NearStats {
+        NearStats {
+            ensures: self.ensures + o.ensures,
+            refills: self.refills + o.refills,
+            uncovered: self.uncovered + o.uncovered,
+            scanned: self.scanned + o.scanned,
+            subtrees: self.subtrees + o.subtrees,
+            tree: self.tree + o.tree,
+            tree_long: self.tree_long + o.tree_long,
+        }
+    }
+}
+
 /// Extras over the height above the surface the radii of [`near_radii`] are chosen from,
 /// largest first, mm.
 /// (None with less room: a ball that barely covers the tip's travel
