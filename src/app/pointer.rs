@@ -187,15 +187,25 @@ impl Pointer {
     }
 
     /// One frame of the live stylus (see [`LiveStylus::poll`]); the presses and a message.
-    pub fn poll(&mut self, doc: &Document, generation: u64, eye: &Point) -> LiveFrame {
+    /// The touch shown changes only when the new one does not draw as it to within
+    /// `still` mm ([`Touch::draws_as`]; a fraction of a pixel at the tip), so a servo
+    /// settling by less does not redraw an idle picture.
+    pub fn poll(&mut self, doc: &Document, generation: u64, eye: &Point, still: f64) -> LiveFrame {
         let rest = self.rest(doc);
         let Some(live) = &mut self.live else {
             return LiveFrame::default();
         };
         let frame = live.poll(doc, rest, generation, eye);
         if let Some(t) = frame.touch {
-            self.touch = t;
-            self.hover_tip = t.map(|t| t.proxy);
+            let same = match (&self.touch, &t) {
+                (Some(old), Some(new)) => old.draws_as(new, still),
+                (None, None) => true,
+                _ => false,
+            };
+            if !same {
+                self.touch = t;
+                self.hover_tip = t.map(|t| t.proxy);
+            }
         }
         frame
     }

@@ -46,6 +46,29 @@ pub struct Touch {
     pub force: Vector,
 }
 
+impl Touch {
+    /// Whether `other` draws as this one, to within `eps` mm: the same contact and
+    /// component in collision, ghost and arrow shown alike, the tip, HIP and proxy within
+    /// `eps`, and the force arrow's end (10 mm per newton) too. A servo settling by a
+    /// fraction of a pixel then does not redraw the picture.
+    pub fn draws_as(&self, other: &Touch, eps: f64) -> bool {
+        let invalid = |t: &Touch| match t.contact {
+            Contact::Invalid { collision, .. } => Some(collision.component),
+            _ => None,
+        };
+        let ghost = |t: &Touch| (t.hip - t.proxy).norm() > 1e-6;
+        let arrow = |t: &Touch| t.force.norm() > 1e-9;
+        self.contact.label() == other.contact.label()
+            && invalid(self) == invalid(other)
+            && ghost(self) == ghost(other)
+            && arrow(self) == arrow(other)
+            && (self.tip - other.tip).norm() <= eps
+            && (self.hip - other.hip).norm() <= eps
+            && (self.proxy - other.proxy).norm() <= eps
+            && (self.force - other.force).norm() * 10.0 <= eps
+    }
+}
+
 /// Moves the stylus along the ray to the surface and presses; `None` when the ray misses
 /// the part.
 pub fn touch_along_ray(scene: &HapticScene, origin: &Point, dir: &Vector) -> Option<Touch> {
@@ -99,6 +122,53 @@ mod tests {
     use super::*;
     use crate::document::{machine_aabb, sample_part_path, Document};
     use crate::geometry::Units;
+
+    #[test]
+    fn a_touch_draws_as_another_only_within_the_tolerance_and_the_same_contact() {
+        let p = Point::new(1.0, 2.0, 3.0);
+        let a = Touch {
+            contact: Contact::None,
+            tip: p,
+            hip: p - Vector::z() * 0.3,
+            proxy: p,
+            force: Vector::new(0.0, 0.0, 0.6),
+        };
+        let nudged = |d: Vector| Touch {
+            proxy: a.proxy + d,
+            tip: a.tip + d,
+            hip: a.hip + d,
+            ..a
+        };
+        assert!(a.draws_as(&a, 0.0));
+        assert!(a.draws_as(&nudged(Vector::x() * 0.004), 0.005));
+        assert!(!a.draws_as(&nudged(Vector::x() * 0.006), 0.005));
+        // The HIP alone, the force arrow's end (10 mm/N), the contact, the ghost.
+        assert!(!a.draws_as(
+            &Touch {
+                hip: a.hip + Vector::y() * 0.01,
+                ..a
+            },
+            0.005
+        ));
+        let f = Touch {
+            force: a.force + Vector::x() * 0.001,
+            ..a
+        };
+        assert!(a.draws_as(&f, 0.011) && !a.draws_as(&f, 0.009));
+        let tip = Contact::Tip(crate::haptics::TipContact {
+            on: crate::haptics::collision::Obstacle::Table,
+            point: p,
+            normal: Vector::z(),
+            point_part: p,
+            normal_part: Vector::z(),
+            triangle: None,
+            depth: 0.0,
+            push: Vector::z(),
+            theta: 0.0,
+        });
+        assert!(!a.draws_as(&Touch { contact: tip, ..a }, 1.0));
+        assert!(!a.draws_as(&Touch { hip: a.proxy, ..a }, 1.0));
+    }
 
     #[test]
     fn a_click_from_above_captures_an_mp_on_the_top_face_and_a_miss_captures_nothing() {

@@ -276,6 +276,13 @@ impl Camera {
         to_target * self.projection(r.aspect()) * self.view()
     }
 
+    /// The length (mm) one pixel of a picture `height_px` pixels high spans at `p` (at
+    /// its depth in front of the eye; the near plane's for a point behind it).
+    pub fn mm_per_pixel(&self, p: &Point, height_px: f64) -> f64 {
+        let depth = (p - self.eye()).dot(&-self.eye_direction()).max(1e-3);
+        2.0 * depth * (0.5 * self.fov_y).tan() / height_px.max(1.0)
+    }
+
     /// Where `p` lands, in pixels from the top-left corner (x right, y down), with its
     /// depth in [0, 1]; `None` when it is behind the eye.
     pub fn project(&self, p: &Point, width: u32, height: u32) -> Option<[f64; 3]> {
@@ -309,6 +316,23 @@ impl Camera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_pixel_spans_what_the_projection_moves_a_point_by_one_pixel() {
+        let mut cam = Camera::default();
+        cam.target = Point::new(10.0, -5.0, 30.0);
+        cam.distance = 400.0;
+        let (w, h) = (1200u32, 800u32);
+        for at in [cam.target, cam.target + cam.eye_direction() * 150.0] {
+            let mpp = cam.mm_per_pixel(&at, h as f64);
+            // A step of one pixel's length across the view moves its image one pixel.
+            let across = cam.eye_direction().cross(&Vector::z()).normalize();
+            let a = cam.project(&at, w, h).unwrap();
+            let b = cam.project(&(at + across * mpp), w, h).unwrap();
+            let moved = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+            assert!((moved - 1.0).abs() < 0.02, "{moved}");
+        }
+    }
 
     #[test]
     fn the_target_projects_to_the_centre_and_rays_pass_through_projected_points() {

@@ -115,7 +115,12 @@ impl Editor {
     pub fn poll_live(&mut self) {
         let eye = self.view.camera.eye();
         let Some(d) = &self.doc else { return };
-        let frame = self.pointer.poll(d, self.generation, &eye);
+        // A quarter pixel at the tip (the picture's height as the window framed it).
+        let cam = &self.view.camera;
+        let height = cam.viewport.map_or(800.0, |r| r.height);
+        let at = self.pointer.tip().unwrap_or(cam.target);
+        let still = 0.25 * cam.mm_per_pixel(&at, height);
+        let frame = self.pointer.poll(d, self.generation, &eye, still);
         for contact in frame.presses {
             if self.view.tool == Tool::Capture {
                 self.capture_contact(&contact);
