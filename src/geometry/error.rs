@@ -56,6 +56,9 @@ pub enum LoadWarning {
     PolygonFacets(usize),
     /// A STEP reader's note (a face that could not be tessellated, a unit, ...).
     Step(String),
+    /// Read in millimetres, the part is only this many millimetres across (its largest
+    /// side): the file is most likely in metres.
+    Tiny { size_mm: f64 },
 }
 
 impl fmt::Display for LoadWarning {
@@ -82,6 +85,12 @@ impl fmt::Display for LoadWarning {
                 "{n} facet(s) with more than three vertices were split into triangles"
             ),
             LoadWarning::Step(s) => f.write_str(s),
+            LoadWarning::Tiny { size_mm } => write!(
+                f,
+                "the part is only {size_mm:.3} mm across: if its file is in metres, open it \
+                 with --units m ({:.0} mm)",
+                size_mm * 1000.0
+            ),
         }
     }
 }

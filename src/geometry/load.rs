@@ -20,6 +20,7 @@ use super::error::{LoadError, LoadWarning, Location, ParseError};
 pub(crate) use super::mesh_builder::MeshBuilder;
 use super::step::{self, BrepFaces};
 use super::{obj, stl, Mesh, Units};
+use crate::math::Point;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::Arc;
@@ -267,6 +268,10 @@ impl Parsed {
                 edges: non_manifold_edges,
             });
         }
+        let size_mm = largest_side(&builder.vertices);
+        if units == Units::Mm && size_mm < TINY_MM {
+            warnings.push(LoadWarning::Tiny { size_mm });
+        }
         Ok(LoadedMesh {
             mesh: Mesh {
                 vertices: builder.vertices,
@@ -282,6 +287,22 @@ impl Parsed {
             faces: faces.map(Arc::new),
         })
     }
+}
+
+/// A part read in millimetres whose largest side is below this (mm) gets
+/// [`LoadWarning::Tiny`]: the test parts in metres (a 156 mm bunny, a 52 mm flange) read
+/// as under a millimetre, smaller than the probe's tip.
+const TINY_MM: f64 = 1.0;
+
+/// The largest side of the vertices' bounding box (0 for none).
+fn largest_side(vertices: &[Point]) -> f64 {
+    let Some(first) = vertices.first() else {
+        return 0.0;
+    };
+    let (lo, hi) = vertices
+        .iter()
+        .fold((*first, *first), |(lo, hi), v| (lo.inf(v), hi.sup(v)));
+    (hi - lo).max()
 }
 
 /// Number of edges used by exactly one triangle and by more than two, over all `groups`.
@@ -465,6 +486,36 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_part_under_a_millimetre_read_in_mm_is_flagged_as_likely_metres() {
+        let tri = |s: f64| [[0.0, 0.0, 0.0], [s, 0.0, 0.0], [0.0, 0.5 * s, 0.2 * s]];
+        let tiny = |m: &LoadedMesh| {
+            m.warnings
+                .iter()
+                .find(|w| matches!(w, LoadWarning::Tiny { .. }))
+                .map(|w| w.to_string())
+        };
+        let m = builder_with(&[tri(0.156)]).finish(Units::Mm).unwrap();
+        let w = tiny(&m).expect("flagged");
+        assert!(
+            w.contains("0.156 mm across") && w.contains("--units m (156 mm)"),
+            "{w}"
+        );
+        // A millimetre part, or the same file told to be in metres or inches, is not.
+        assert_eq!(
+            tiny(&builder_with(&[tri(20.0)]).finish(Units::Mm).unwrap()),
+            None
+        );
+        assert_eq!(
+            tiny(&builder_with(&[tri(0.156)]).finish(Units::M).unwrap()),
+            None
+        );
+        assert_eq!(
+            tiny(&builder_with(&[tri(0.156)]).finish(Units::In).unwrap()),
+            None
+        );
     }
 
     #[test]
