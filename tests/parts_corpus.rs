@@ -328,7 +328,29 @@ fn check(dir: &str, e: &Expect) {
             edges: e.non_manifold,
         });
     }
-    assert_eq!(m.warnings, want, "{f}");
+    // A part under a millimetre read in mm is flagged as probably in metres: these of the
+    // corpus (a 156 mm bunny, a 195 mm propeller, a 52 mm flange, and the synthetic soup
+    // of triangles in a 1 mm box), no other.
+    let tiny = m
+        .warnings
+        .iter()
+        .filter(|w| matches!(w, LoadWarning::Tiny { .. }))
+        .count();
+    let metres = [
+        "stanford_bunny.stl",
+        "propeller.obj",
+        "flange_ascii_multisolid.stl",
+        "soup_disconnected_triangles.stl",
+    ];
+    let expect_tiny = e.units == Units::Mm && metres.contains(&f);
+    assert_eq!(tiny, usize::from(expect_tiny), "{f}: {:?}", m.warnings);
+    let warnings: Vec<_> = m
+        .warnings
+        .iter()
+        .filter(|w| !matches!(w, LoadWarning::Tiny { .. }))
+        .cloned()
+        .collect();
+    assert_eq!(warnings, want, "{f}");
     if let Some((min, max)) = e.bbox {
         let bb = m.mesh.aabb().expect("non-empty");
         let scale = e.units.to_mm();
