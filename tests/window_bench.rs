@@ -8,7 +8,10 @@ mod xvfb_support;
 
 use std::process::Stdio;
 
-use xvfb_support::{app_command, have, skip};
+use std::io::Read;
+use std::time::Duration;
+
+use xvfb_support::{app_command, have, never_ready, ready_geometry, skip, stdout_lines, Reap};
 
 /// The number after `key` in the output.
 fn number_after(out: &str, key: &str) -> Option<f64> {
@@ -75,4 +78,75 @@ fn window_bench_orbits_a_large_part_at_a_coarse_level_and_draws_it_whole_when_st
         "{moving} triangles drawn while orbiting a {n}-triangle part:\n{text}"
     );
     assert_eq!(whole, n, "the full mesh is drawn when still:\n{text}");
+}
+
+#[test]
+fn a_window_held_still_over_the_part_draws_its_scene_only_while_the_stylus_settles() {
+    // The live mouse stylus presses the sample part under the mouse, held still; its servo
+    // settles by fractions of a pixel, which must not redraw the picture each frame.
+    let required = skip::required(skip::REQUIRE_GPU);
+    if !(have("Xvfb") && have("xdotool")) {
+        skip::absent(skip::REQUIRE_GPU, "Xvfb and xdotool are needed");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let xvfb = xvfb_support::start_xvfb(dir.path(), 71, "1400x1000x24");
+    let frames = 400;
+    let mut app = Reap(
+        app_command(&xvfb, &dir.path().join("state"))
+            .arg("window-bench")
+            .arg(hvcmm::document::sample_part_path())
+            .args(["--frames", &frames.to_string(), "--size", "1280x800"])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("hvcmm starts"),
+    );
+    let rx = stdout_lines(&mut app);
+    let ready = loop {
+        match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(l) if l.contains("window ready") => break Some(l),
+            Ok(_) => {}
+            Err(_) => break None,
+        }
+    };
+    let Some(ready) = ready else {
+        let mut err = String::new();
+        if let Some(mut e) = app.0.stderr.take() {
+            let _ = e.read_to_string(&mut err);
+        }
+        never_ready(required, &err, "the idle window bench");
+        return;
+    };
+    // The part fills the middle of the picture (the panels are at the sides): without the
+    // quarter-pixel rule the scene was drawn in 56 of these 400 frames, with it in 12.
+    let (x, y, w, h) = ready_geometry(&ready);
+    let (cx, cy) = (x + w / 2, y + h / 2);
+    std::thread::sleep(Duration::from_millis(500));
+    for (dx, dy) in [(0, 0), (1, 1), (0, 1)] {
+        let st = std::process::Command::new("xdotool")
+            .env("DISPLAY", &xvfb.name)
+            .args(["mousemove", &(cx + dx).to_string(), &(cy + dy).to_string()])
+            .status()
+            .unwrap();
+        assert!(st.success(), "xdotool failed");
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    let mut text = String::new();
+    while let Ok(l) = rx.recv_timeout(Duration::from_secs(120)) {
+        text.push_str(&l);
+        text.push('\n');
+    }
+    let status = app.0.wait().unwrap();
+    assert!(status.success(), "window-bench failed:\n{text}");
+    let scene = number_after(&text, "scene drawn ").expect("scene draws reported");
+    let drawn = number_after(&text, "frames drawn ").expect("drawn frames reported");
+    assert!(
+        scene <= 30.0,
+        "the scene was drawn {scene} times in {frames} frames held still:\n{text}"
+    );
+    assert!(
+        drawn < 0.3 * frames as f64,
+        "{drawn} of {frames} frames drew:\n{text}"
+    );
 }
