@@ -319,9 +319,11 @@ mod tests {
 
     #[test]
     fn a_pixel_spans_what_the_projection_moves_a_point_by_one_pixel() {
-        let mut cam = Camera::default();
-        cam.target = Point::new(10.0, -5.0, 30.0);
-        cam.distance = 400.0;
+        let cam = Camera {
+            target: Point::new(10.0, -5.0, 30.0),
+            distance: 400.0,
+            ..Camera::default()
+        };
         let (w, h) = (1200u32, 800u32);
         for at in [cam.target, cam.target + cam.eye_direction() * 150.0] {
             let mpp = cam.mm_per_pixel(&at, h as f64);
