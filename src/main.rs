@@ -130,6 +130,10 @@ enum Command {
         json: Option<PathBuf>,
         #[arg(long, default_value = "mm")]
         units: Units,
+        /// Stop after loading and building the part (only `load_s`, `build_s` and the
+        /// memory are measured).
+        #[arg(long)]
+        load_only: bool,
     },
     /// Write points.csv (a sliding 1 kHz trajectory) and segments.csv for `hvcmm bench`.
     BenchInputs {
@@ -503,12 +507,14 @@ fn run(cli: Cli) -> Result<()> {
             segments,
             json,
             units,
+            load_only,
         }) => hvcmm::bench::cli_bench(
             hvcmm::bench::BenchConfig {
                 part,
                 points,
                 segments,
                 units,
+                load_only,
             },
             json.as_deref(),
         ),

@@ -79,6 +79,7 @@ fn bench_run_reports_every_kind() {
         points: dir.path().join("points.csv"),
         segments: Some(dir.path().join("segments.csv")),
         units: Units::Mm,
+        load_only: false,
     };
     let r = run(&config).unwrap();
     for t in [
@@ -111,7 +112,16 @@ fn bench_run_reports_every_kind() {
     }
     let bad = BenchConfig {
         points: dir.path().join("missing.csv"),
-        ..config
+        ..config.clone()
     };
     assert!(run(&bad).unwrap_err().to_string().contains("missing.csv"));
+    // --load-only: the part is loaded and built, no query timed.
+    let only = run(&BenchConfig {
+        load_only: true,
+        ..config
+    })
+    .unwrap();
+    assert_eq!(only.triangles, r.triangles);
+    assert!(only.load_s > 0.0 && only.build_s > 0.0);
+    assert_eq!((only.closest_point.n, only.tick.n), (0, 0));
 }

@@ -36,6 +36,8 @@ pub struct BenchConfig {
     pub points: PathBuf,
     pub segments: Option<PathBuf>,
     pub units: Units,
+    /// Stop after the load and the build (no query is timed).
+    pub load_only: bool,
 }
 
 /// The figures of one run.
@@ -170,6 +172,10 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport> {
         build_s,
         ..BenchReport::default()
     };
+    if config.load_only {
+        report.peak_rss_mb = peak_rss_mb().unwrap_or(f64::NAN);
+        return Ok(report);
+    }
     time_queries(&part, &points, segments.as_deref(), &mut report);
     let scene = bench_scene(part.clone())?;
     let samples = samples_along(&points);
