@@ -60,6 +60,9 @@ pub struct BenchReport {
     pub near: NearStats,
     pub load_s: f64,
     pub build_s: f64,
+    /// The part's tree: its SAH cost ([`crate::geometry::bvh::Bvh::sah_cost`]) and depth.
+    pub bvh_sah: f64,
+    pub bvh_depth: u32,
     pub peak_rss_mb: f64,
     /// Points at which the probe collides, segments that are not clear, ticks in contact.
     pub colliding_points: usize,
@@ -75,7 +78,8 @@ impl BenchReport {
             "{{\"closest_point\": {}, \"closest_point_coherent\": {}, \"coherent_near\": {}, \
              \"tip_distance\": {}, \"shaft_distance\": {}, \
              \"probe_collide\": {}, \"segment_clear\": {}, \"segment_toi\": {}, \"tick\": {}, \
-             \"tick_near\": {}, \"load_s\": {:.4}, \"build_s\": {:.4}, \"peak_rss_mb\": {:.1}, \
+             \"tick_near\": {}, \"load_s\": {:.4}, \"build_s\": {:.4}, \"bvh_sah\": {:.3}, \"bvh_depth\": {}, \
+             \"peak_rss_mb\": {:.1}, \
              \"triangles\": {}}}",
             self.closest_point.to_json(),
             self.closest_point_coherent.to_json(),
@@ -89,6 +93,8 @@ impl BenchReport {
             near_json(&self.near, self.tick.n),
             self.load_s,
             self.build_s,
+            self.bvh_sah,
+            self.bvh_depth,
             self.peak_rss_mb,
             self.triangles,
         )
@@ -170,6 +176,8 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport> {
         triangles: part.triangle_count(),
         load_s,
         build_s,
+        bvh_sah: part.bvh().sah_cost(),
+        bvh_depth: part.bvh().depth(),
         ..BenchReport::default()
     };
     if config.load_only {

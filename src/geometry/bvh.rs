@@ -17,7 +17,6 @@ pub const MAX_LEAF_SIZE: usize = 4;
 pub const SAH_DEPTH_LIMIT: u32 = 24;
 /// Size of the fixed traversal stacks the queries use; greater than any build's depth.
 pub const TRAVERSAL_STACK: usize = 64;
-const BINS: usize = 16;
 /// From this many triangles the two subtrees under the root are built on two threads.
 pub const PARALLEL_BUILD_MIN: usize = 100_000;
 
@@ -163,86 +162,6 @@ pub struct Bvh {
     depth: u32,
 }
 
-/// Per-triangle data the build works on (28 bytes); permuted in place alongside the
-/// split. The box is f32 rounded outwards (as the nodes are); the centroid, which only
-/// steers the splits, is the box's centre in f32.
-#[derive(Clone, Copy)]
-struct Item {
-    min: [f32; 3],
-    max: [f32; 3],
-    tri: u32,
-}
-
-impl Item {
-    #[inline]
-    fn centroid(&self) -> [f32; 3] {
-        [
-            0.5 * (self.min[0] + self.max[0]),
-            0.5 * (self.min[1] + self.max[1]),
-            0.5 * (self.min[2] + self.max[2]),
-        ]
-    }
-}
-
-/// A box with a count: SAH bins and running bounds. In f32, as the items' boxes are: the
-/// unions are exact, so a node's box is exactly the union of its triangles' f32 boxes.
-#[derive(Clone, Copy)]
-struct Bin {
-    min: [f32; 3],
-    max: [f32; 3],
-    count: usize,
-}
-
-const EMPTY_BIN: Bin = Bin {
-    min: [f32::INFINITY; 3],
-    max: [f32::NEG_INFINITY; 3],
-    count: 0,
-};
-
-impl Bin {
-    #[inline]
-    fn grow(&mut self, other_min: &[f32; 3], other_max: &[f32; 3], n: usize) {
-        // Plain comparisons (no NaN handling: boxes are finite or the empty bin's ±∞),
-        // which compile to single min/max instructions.
-        for i in 0..3 {
-            if other_min[i] < self.min[i] {
-                self.min[i] = other_min[i];
-            }
-            if other_max[i] > self.max[i] {
-                self.max[i] = other_max[i];
-            }
-        }
-        self.count += n;
-    }
-
-    /// Half the box's surface area, in f64 (no overflow for any coordinate ≤ 1e10 mm).
-    fn half_area(&self) -> f64 {
-        if self.count == 0 {
-            return 0.0;
-        }
-        let e = [0, 1, 2].map(|i| f64::from(self.max[i]) - f64::from(self.min[i]));
-        e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
-    }
-
-    fn node(&self) -> BvhNode {
-        BvhNode {
-            min: self.min,
-            max: self.max,
-            first: 0,
-            count: 0,
-        }
-    }
-}
-
-/// A range of items still to split, with its box and centroid bounds.
-struct Task {
-    node: usize,
-    lo: usize,
-    hi: usize,
-    depth: u32,
-    centroids: Bin,
-}
-
 impl Bvh {
     /// Builds the hierarchy over the triangles given by their corners (`tris[i]` is
     /// triangle `i`). An empty list gives an empty hierarchy.
@@ -262,62 +181,6 @@ impl Bvh {
         Bvh::build_by_with(tris.len(), |k| tris[k], parallel_min)
     }
 
-    fn build_by_with(
-        count: usize,
-        corners: impl Fn(usize) -> [Point; 3],
-        parallel_min: usize,
-    ) -> Bvh {
-        let mut items: Vec<Item> = (0..count).map(|k| item(k, &corners(k))).collect();
-        let mut bvh = Bvh {
-            nodes: Vec::with_capacity(items.len()),
-            order: Vec::new(),
-            depth: 0,
-        };
-        if items.is_empty() {
-            return bvh;
-        }
-        let (bounds, centroids) = bounds_of(&items);
-        bvh.nodes.push(bounds.node());
-        let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-        if items.len() < parallel_min.max(2 * MAX_LEAF_SIZE + 1) || !two_cores {
-            bvh.depth = grow(&mut bvh.nodes, &mut items, centroids, 0);
-        } else {
-            // The root's split, then its two subtrees on two threads, each into its own
-            // node list; the lists are then appended with their indices moved. The splits
-            // are the same as the one-thread build's, so the tree is too (only where the
-            // nodes sit in the array differs).
-            let (mid, [lb, lc, rb, rc]) = split(&mut items, &centroids, 0);
-            bvh.nodes[0].first = 1;
-            bvh.nodes.push(lb.node());
-            bvh.nodes.push(rb.node());
-            let (left, right) = items.split_at_mut(mid);
-            let ((mut ln, ld), (mut rn, rd)) = std::thread::scope(|sc| {
-                let job = sc.spawn(move || {
-                    let mut nodes = vec![rb.node()];
-                    let depth = grow(&mut nodes, right, rc, 1);
-                    (nodes, depth)
-                });
-                let mut nodes = vec![lb.node()];
-                let depth = grow(&mut nodes, left, lc, 1);
-                let other = job.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
-                ((nodes, depth), other)
-            });
-            bvh.depth = ld.max(rd);
-            // Local index 0 is the subtree's root (already at 1 or 2); the rest follow.
-            let l_base = 3;
-            let r_base = l_base + ln.len() - 1;
-            relocate(&mut ln, 1, l_base, 0);
-            relocate(&mut rn, 2, r_base, mid as u32);
-            bvh.nodes[1] = ln[0];
-            bvh.nodes[2] = rn[0];
-            bvh.nodes.extend_from_slice(&ln[1..]);
-            bvh.nodes.extend_from_slice(&rn[1..]);
-        }
-        bvh.order = items.iter().map(|it| it.tri).collect();
-        debug_assert!((bvh.depth as usize) < TRAVERSAL_STACK);
-        bvh
-    }
-
     /// All nodes; the root is `nodes()[0]` (empty for an empty mesh).
     #[inline]
     pub fn nodes(&self) -> &[BvhNode] {
@@ -335,6 +198,27 @@ impl Bvh {
         self.depth
     }
 
+    /// The tree's surface-area cost: the expected number of node visits plus triangle
+    /// tests of a ray through the root's box, `Σ interior A(n)/A(root) + Σ leaf
+    /// A(n)/A(root) · count` (0 for an empty tree). Lower is better; it only measures the
+    /// build's quality (queries are exact on any valid tree).
+    pub fn sah_cost(&self) -> f64 {
+        let half_area = |n: &BvhNode| {
+            let (lo, hi) = n.bounds();
+            let e = [0, 1, 2].map(|i| hi[i] - lo[i]);
+            e[0] * e[1] + e[1] * e[2] + e[2] * e[0]
+        };
+        let Some(root) = self.nodes.first().map(half_area).filter(|a| *a > 0.0) else {
+            return 0.0;
+        };
+        let sum: f64 = self
+            .nodes
+            .iter()
+            .map(|n| half_area(n) * f64::from(n.count.max(1)))
+            .sum();
+        sum / root
+    }
+
     /// Triangle indices held by leaf `node`.
     #[inline]
     pub fn leaf_triangles(&self, node: &BvhNode) -> &[u32] {
@@ -343,201 +227,7 @@ impl Bvh {
     }
 }
 
-/// Box and centroid bounds of `items`.
-/// Splits `items` (whose node is `nodes[0]`, at `depth`) down to leaves, appending the
-/// nodes; leaf ranges and child indices are relative to `items` and `nodes`. Returns the
-/// deepest level reached.
-fn grow(nodes: &mut Vec<BvhNode>, items: &mut [Item], centroids: Bin, depth: u32) -> u32 {
-    let mut deepest = depth;
-    let mut work = vec![Task {
-        node: 0,
-        lo: 0,
-        hi: items.len(),
-        depth,
-        centroids,
-    }];
-    while let Some(task) = work.pop() {
-        deepest = deepest.max(task.depth);
-        let count = task.hi - task.lo;
-        if count <= MAX_LEAF_SIZE {
-            nodes[task.node].first = task.lo as u32;
-            nodes[task.node].count = count as u32;
-            continue;
-        }
-        let range = &mut items[task.lo..task.hi];
-        let (mid, [lb, lc, rb, rc]) = split(range, &task.centroids, task.depth);
-        let left = nodes.len();
-        nodes.push(lb.node());
-        nodes.push(rb.node());
-        nodes[task.node].first = left as u32;
-        nodes[task.node].count = 0;
-        let depth = task.depth + 1;
-        let mid = task.lo + mid;
-        work.push(Task {
-            node: left + 1,
-            lo: mid,
-            hi: task.hi,
-            depth,
-            centroids: rc,
-        });
-        work.push(Task {
-            node: left,
-            lo: task.lo,
-            hi: mid,
-            depth,
-            centroids: lc,
-        });
-    }
-    deepest
-}
-
-/// Moves a subtree's nodes built by [`grow`] into the whole tree: its root goes to `root`,
-/// local node `i > 0` to `base + i - 1`, and its leaf ranges start `item_offset` later.
-fn relocate(nodes: &mut [BvhNode], root: u32, base: usize, item_offset: u32) {
-    let at = |i: u32| if i == 0 { root } else { (base as u32) + i - 1 };
-    for n in nodes.iter_mut() {
-        if n.count == 0 {
-            n.first = at(n.first);
-        } else {
-            n.first += item_offset;
-        }
-    }
-}
-
-/// Triangle `k`'s build item: its exact f64 box rounded outwards to f32.
-#[inline]
-fn item(k: usize, t: &[Point; 3]) -> Item {
-    let mut min = [0.0; 3];
-    let mut max = [0.0; 3];
-    for i in 0..3 {
-        min[i] = f32_down(t[0][i].min(t[1][i]).min(t[2][i]));
-        max[i] = f32_up(t[0][i].max(t[1][i]).max(t[2][i]));
-    }
-    Item {
-        min,
-        max,
-        tri: k as u32,
-    }
-}
-
-fn bounds_of(items: &[Item]) -> (Bin, Bin) {
-    let mut b = EMPTY_BIN;
-    let mut c = EMPTY_BIN;
-    for it in items {
-        b.grow(&it.min, &it.max, 1);
-        let c_ = it.centroid();
-        c.grow(&c_, &c_, 1);
-    }
-    (b, c)
-}
-
-/// Partitions `items` (more than `MAX_LEAF_SIZE`) into two non-empty halves; returns the
-/// size of the first and the boxes / centroid bounds of both halves.
-fn split(items: &mut [Item], centroids: &Bin, depth: u32) -> (usize, [Bin; 4]) {
-    let spread = [
-        centroids.max[0] - centroids.min[0],
-        centroids.max[1] - centroids.min[1],
-        centroids.max[2] - centroids.min[2],
-    ];
-    let axis = if spread[0] >= spread[1] && spread[0] >= spread[2] {
-        0
-    } else if spread[1] >= spread[2] {
-        1
-    } else {
-        2
-    };
-    let n = items.len();
-    if spread[axis].is_nan() || spread[axis] <= 0.0 {
-        // All centroids coincide: any even split is as good as another.
-        return halves(items, n / 2);
-    }
-    if depth >= SAH_DEPTH_LIMIT {
-        return median_split(items, axis);
-    }
-    let lo = centroids.min[axis];
-    let scale = BINS as f32 / spread[axis];
-    let mut bins = [EMPTY_BIN; BINS];
-    let bin_of = |c: &[f32; 3]| (((c[axis] - lo) * scale) as usize).min(BINS - 1);
-    for it in items.iter() {
-        bins[bin_of(&it.centroid())].grow(&it.min, &it.max, 1);
-    }
-    // Sweep from the right for suffix boxes, then from the left to pick the best plane.
-    let mut suffix = [EMPTY_BIN; BINS];
-    let mut acc = EMPTY_BIN;
-    for b in (1..BINS).rev() {
-        acc.grow(&bins[b].min, &bins[b].max, bins[b].count);
-        suffix[b] = acc;
-    }
-    let mut best: Option<(f64, usize, Bin)> = None;
-    let mut acc = EMPTY_BIN;
-    for b in 0..BINS - 1 {
-        acc.grow(&bins[b].min, &bins[b].max, bins[b].count);
-        if acc.count == 0 || acc.count == n {
-            continue;
-        }
-        let right = &suffix[b + 1];
-        let cost = acc.half_area() * acc.count as f64 + right.half_area() * right.count as f64;
-        if best.as_ref().is_none_or(|(c, _, _)| cost < *c) {
-            best = Some((cost, b, acc));
-        }
-    }
-    let Some((_, split_bin, left_box)) = best else {
-        return median_split(items, axis);
-    };
-    // Partition in place from both ends (only misplaced items move), gathering both
-    // halves' centroid bounds.
-    let mut lc = EMPTY_BIN;
-    let mut rc = EMPTY_BIN;
-    let goes_left = |c: &[f32; 3]| bin_of(c) <= split_bin;
-    let (mut left, mut right) = (0, n);
-    loop {
-        while left < right {
-            let c = items[left].centroid();
-            if !goes_left(&c) {
-                break;
-            }
-            lc.grow(&c, &c, 1);
-            left += 1;
-        }
-        while left < right {
-            let c = items[right - 1].centroid();
-            if goes_left(&c) {
-                break;
-            }
-            rc.grow(&c, &c, 1);
-            right -= 1;
-        }
-        if left >= right {
-            break;
-        }
-        // items[left] goes right and items[right - 1] left: swap them into place.
-        items.swap(left, right - 1);
-        let (l, r) = (items[left].centroid(), items[right - 1].centroid());
-        lc.grow(&l, &l, 1);
-        rc.grow(&r, &r, 1);
-        left += 1;
-        right -= 1;
-    }
-    (left, [left_box, lc, suffix[split_bin + 1], rc])
-}
-
-/// Object-median split along `axis`.
-fn median_split(items: &mut [Item], axis: usize) -> (usize, [Bin; 4]) {
-    let mid = items.len() / 2;
-    items.select_nth_unstable_by(mid, |a, b| {
-        a.centroid()[axis]
-            .total_cmp(&b.centroid()[axis])
-            .then(a.tri.cmp(&b.tri))
-    });
-    halves(items, mid)
-}
-
-/// Bounds of `items[..mid]` and `items[mid..]`.
-fn halves(items: &[Item], mid: usize) -> (usize, [Bin; 4]) {
-    let (lb, lc) = bounds_of(&items[..mid]);
-    let (rb, rc) = bounds_of(&items[mid..]);
-    (mid, [lb, lc, rb, rc])
-}
+mod build;
 
 #[cfg(test)]
 mod tests;

@@ -144,3 +144,28 @@ fn segment_entry_matches_geometry() {
     assert_eq!(n.segment_entry(&s, &[0.0, 1.0, 0.0], 0.0, 1.0), None);
     assert_eq!(n.distance_squared(&s), 4.0);
 }
+
+#[test]
+fn sah_cost_counts_visits_and_tests_by_area() {
+    assert_eq!(Bvh::default().sah_cost(), 0.0);
+    // One leaf: the root's box, 3 triangles tested.
+    let few: Vec<_> = (0..3).map(|k| tri_at(k as f64)).collect();
+    assert_eq!(Bvh::build(&few).sah_cost(), 3.0);
+    // Eight unit boxes' triangles at x = 0, 2, .., 14: two leaves of four, x ∈ [0, 7] and
+    // [8, 15] (half areas 15 each), under a root of half area 15 + 1 + 15.
+    let row: Vec<_> = (0..8)
+        .map(|k| {
+            let x = 2.0 * k as f64;
+            [
+                Point::new(x, 0.0, 0.0),
+                Point::new(x + 1.0, 1.0, 0.0),
+                Point::new(x, 0.0, 1.0),
+            ]
+        })
+        .collect();
+    let c = Bvh::build(&row).sah_cost();
+    assert!(
+        (c - (1.0 + (15.0 * 4.0 + 15.0 * 4.0) / 31.0)).abs() < 1e-12,
+        "{c}"
+    );
+}
