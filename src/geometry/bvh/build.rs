@@ -4,6 +4,8 @@ use super::{f32_down, f32_up, Bvh, BvhNode, MAX_LEAF_SIZE, SAH_DEPTH_LIMIT, TRAV
 use crate::math::Point;
 
 const BINS: usize = 16;
+/// A node of at least twice this many items picks its plane from about this many of them.
+pub(super) const SAMPLE: usize = 4096;
 
 /// Per-triangle data the build works on (28 bytes); permuted in place alongside the
 /// split. The box is f32 rounded outwards (as the nodes are); the centroid, which only
@@ -44,15 +46,19 @@ const EMPTY_BIN: Bin = Bin {
 impl Bin {
     #[inline]
     fn grow(&mut self, other_min: &[f32; 3], other_max: &[f32; 3], n: usize) {
-        // Plain comparisons (no NaN handling: boxes are finite or the empty bin's ±∞),
-        // which compile to single min/max instructions.
+        // Selects rather than conditional stores (no NaN handling: boxes are finite or the
+        // empty bin's ±∞), so they compile to single min/max instructions, no branches.
         for i in 0..3 {
-            if other_min[i] < self.min[i] {
-                self.min[i] = other_min[i];
-            }
-            if other_max[i] > self.max[i] {
-                self.max[i] = other_max[i];
-            }
+            self.min[i] = if other_min[i] < self.min[i] {
+                other_min[i]
+            } else {
+                self.min[i]
+            };
+            self.max[i] = if other_max[i] > self.max[i] {
+                other_max[i]
+            } else {
+                self.max[i]
+            };
         }
         self.count += n;
     }
@@ -256,11 +262,15 @@ fn split(items: &mut [Item], centroids: &Bin, depth: u32) -> (usize, [Bin; 4]) {
     }
     let lo = centroids.min[axis];
     let scale = BINS as f32 / spread[axis];
-    let mut bins = [EMPTY_BIN; BINS];
     let bin_of = |c: &[f32; 3]| (((c[axis] - lo) * scale) as usize).min(BINS - 1);
-    for it in items.iter() {
+    // A large node's plane is chosen from an even sample of its items; its halves' boxes
+    // then come from the partition, which reads every item anyway.
+    let stride = if n >= 2 * SAMPLE { n / SAMPLE } else { 1 };
+    let mut bins = [EMPTY_BIN; BINS];
+    for it in items.iter().step_by(stride) {
         bins[bin_of(&it.centroid())].grow(&it.min, &it.max, 1);
     }
+    let binned = n.div_ceil(stride);
     // Sweep from the right for suffix boxes, then from the left to pick the best plane.
     let mut suffix = [EMPTY_BIN; BINS];
     let mut acc = EMPTY_BIN;
@@ -272,7 +282,7 @@ fn split(items: &mut [Item], centroids: &Bin, depth: u32) -> (usize, [Bin; 4]) {
     let mut acc = EMPTY_BIN;
     for b in 0..BINS - 1 {
         acc.grow(&bins[b].min, &bins[b].max, bins[b].count);
-        if acc.count == 0 || acc.count == n {
+        if acc.count == 0 || acc.count == binned {
             continue;
         }
         let right = &suffix[b + 1];
@@ -284,19 +294,39 @@ fn split(items: &mut [Item], centroids: &Bin, depth: u32) -> (usize, [Bin; 4]) {
     let Some((_, split_bin, left_box)) = best else {
         return median_split(items, axis);
     };
-    // Partition in place from both ends (only misplaced items move), gathering both
-    // halves' centroid bounds.
-    let mut lc = EMPTY_BIN;
-    let mut rc = EMPTY_BIN;
+    // Both halves hold a binned item, so neither is empty.
     let goes_left = |c: &[f32; 3]| bin_of(c) <= split_bin;
-    let (mut left, mut right) = (0, n);
+    if stride == 1 {
+        let (mid, [_, lc, _, rc]) = partition::<false>(items, goes_left);
+        (mid, [left_box, lc, suffix[split_bin + 1], rc])
+    } else {
+        partition::<true>(items, goes_left)
+    }
+}
+
+/// Partitions `items` in place from both ends (only misplaced items move) into those
+/// `goes_left` takes and the rest; returns the first half's size and both halves' boxes
+/// (only with `BOXES`; empty otherwise) and centroid bounds.
+#[inline]
+fn partition<const BOXES: bool>(
+    items: &mut [Item],
+    goes_left: impl Fn(&[f32; 3]) -> bool,
+) -> (usize, [Bin; 4]) {
+    let (mut lb, mut lc, mut rb, mut rc) = (EMPTY_BIN, EMPTY_BIN, EMPTY_BIN, EMPTY_BIN);
+    let add = |b: &mut Bin, c: &mut Bin, it: &Item, centroid: &[f32; 3]| {
+        if BOXES {
+            b.grow(&it.min, &it.max, 1);
+        }
+        c.grow(centroid, centroid, 1);
+    };
+    let (mut left, mut right) = (0, items.len());
     loop {
         while left < right {
             let c = items[left].centroid();
             if !goes_left(&c) {
                 break;
             }
-            lc.grow(&c, &c, 1);
+            add(&mut lb, &mut lc, &items[left], &c);
             left += 1;
         }
         while left < right {
@@ -304,7 +334,7 @@ fn split(items: &mut [Item], centroids: &Bin, depth: u32) -> (usize, [Bin; 4]) {
             if goes_left(&c) {
                 break;
             }
-            rc.grow(&c, &c, 1);
+            add(&mut rb, &mut rc, &items[right - 1], &c);
             right -= 1;
         }
         if left >= right {
@@ -313,12 +343,12 @@ fn split(items: &mut [Item], centroids: &Bin, depth: u32) -> (usize, [Bin; 4]) {
         // items[left] goes right and items[right - 1] left: swap them into place.
         items.swap(left, right - 1);
         let (l, r) = (items[left].centroid(), items[right - 1].centroid());
-        lc.grow(&l, &l, 1);
-        rc.grow(&r, &r, 1);
+        add(&mut lb, &mut lc, &items[left], &l);
+        add(&mut rb, &mut rc, &items[right - 1], &r);
         left += 1;
         right -= 1;
     }
-    (left, [left_box, lc, suffix[split_bin + 1], rc])
+    (left, [lb, lc, rb, rc])
 }
 
 /// Object-median split along `axis`.

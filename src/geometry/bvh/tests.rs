@@ -86,6 +86,61 @@ fn two_thread_build_gives_the_one_thread_tree() {
     );
 }
 
+/// Every node's box is exactly the union of its triangles' f32 boxes (no looser).
+fn tight(bvh: &Bvh, tris: &[[Point; 3]], ni: usize) -> ([f32; 3], [f32; 3]) {
+    let n = bvh.nodes()[ni];
+    let (mut lo, mut hi) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    let mut add = |a: [f32; 3], b: [f32; 3]| {
+        for k in 0..3 {
+            lo[k] = lo[k].min(a[k]);
+            hi[k] = hi[k].max(b[k]);
+        }
+    };
+    if n.is_leaf() {
+        for &t in bvh.leaf_triangles(&n) {
+            let p = &tris[t as usize];
+            let down = |k: usize| f32_down(p[0][k].min(p[1][k]).min(p[2][k]));
+            let up = |k: usize| f32_up(p[0][k].max(p[1][k]).max(p[2][k]));
+            add([0, 1, 2].map(down), [0, 1, 2].map(up));
+        }
+    } else {
+        for c in [n.first as usize, n.first as usize + 1] {
+            let (a, b) = tight(bvh, tris, c);
+            add(a, b);
+        }
+    }
+    assert_eq!((n.min, n.max), (lo, hi), "node {ni}");
+    (lo, hi)
+}
+
+#[test]
+fn large_nodes_split_from_a_sample_keep_exact_boxes() {
+    // 2 × 80 × 80 triangles of a bumpy grid, in a scrambled order: the top levels pick
+    // their planes from a sample and take their halves' boxes from the partition.
+    let mut tris = Vec::new();
+    for i in 0..80 {
+        for j in 0..80 {
+            let z = |u: f64, v: f64| ((u * 0.3).sin() * (v * 0.2).cos()) * 5.0;
+            let p = |u: f64, v: f64| Point::new(u, v, z(u, v));
+            let (u, v) = (i as f64, j as f64);
+            tris.push([p(u, v), p(u + 1.0, v), p(u, v + 1.0)]);
+            tris.push([p(u + 1.0, v), p(u + 1.0, v + 1.0), p(u, v + 1.0)]);
+        }
+    }
+    assert!(tris.len() >= 2 * build::SAMPLE);
+    let scrambled: Vec<_> = (0..tris.len())
+        .map(|k| tris[(k * 7919) % tris.len()])
+        .collect();
+    for t in [&tris, &scrambled] {
+        let bvh = Bvh::build_with(t, usize::MAX);
+        check(&bvh, t);
+        tight(&bvh, t, 0);
+        // A sampled plane is as good as the exact one here: the build from every item
+        // costs 31.01.
+        assert!(bvh.sah_cost() < 32.0, "{}", bvh.sah_cost());
+    }
+}
+
 #[test]
 fn uniform_row_is_balanced() {
     let tris: Vec<_> = (0..1000).map(|i| tri_at(i as f64)).collect();
