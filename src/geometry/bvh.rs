@@ -4,8 +4,9 @@
 //! each other at `first` and `first + 1`; a leaf names a range of at most
 //! [`MAX_LEAF_SIZE`] entries of [`Bvh::order`] (triangle indices, reordered so each leaf's
 //! triangles are contiguous). Splits use binned SAH on the axis of largest centroid
-//! spread (a node of many thousand triangles bins an even sample of them); past [`SAH_DEPTH_LIMIT`] levels the build switches to object-median splits,
-//! which halve the count at every level. That bounds the depth by
+//! spread (a node of many thousand triangles bins an even sample of them); past
+//! [`SAH_DEPTH_LIMIT`] levels the build switches to object-median splits, which halve
+//! the count at every level. That bounds the depth by
 //! `SAH_DEPTH_LIMIT + 31 < TRAVERSAL_STACK` for any `u32`-indexable mesh, so the queries'
 //! fixed-size traversal stacks can never overflow.
 
