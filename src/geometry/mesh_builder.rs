@@ -6,6 +6,12 @@ use super::load::{MAX_COORDINATE_MM, SNAP_TO_ZERO_MM};
 use super::vertex_table::VertexTable;
 use crate::math::Point;
 
+/// Marks a vertex of the later builder not found in this one, in [`MeshBuilder::merge`].
+const NEW: u32 = u32::MAX;
+/// From this many vertices in the later builder, [`MeshBuilder::merge`] looks them up on
+/// two threads.
+const PARALLEL_MERGE_MIN: usize = 100_000;
+
 /// Relative area threshold: a triangle is degenerate when |cross| < this · (longest edge)².
 const DEGENERATE_RELATIVE_AREA: f64 = 1e-12;
 
@@ -14,6 +20,8 @@ pub(crate) struct MeshBuilder {
     scale: f64,
     pub(super) vertices: Vec<Point>,
     lookup: VertexTable,
+    /// Set by [`Self::merge`], which leaves `lookup` empty: rebuilt before the next vertex.
+    stale_lookup: bool,
     pub(super) triangles: Vec<[u32; 3]>,
     /// Dropped zero-area triangles with three distinct corners (counted for edges only).
     pub(super) slivers: Vec<[u32; 3]>,
@@ -33,6 +41,7 @@ impl MeshBuilder {
             scale,
             vertices: Vec::with_capacity(vertices),
             lookup,
+            stale_lookup: false,
             triangles: Vec::with_capacity(triangles),
             slivers: Vec::new(),
             source_triangles: 0,
@@ -93,11 +102,51 @@ impl MeshBuilder {
     /// Appends what `later` read from the part of the file after this builder's: its
     /// vertices are merged into this one's in their first-occurrence order, so the result
     /// is what one builder reading both parts in turn would hold.
+    ///
+    /// `later`'s vertices are distinct, so each is either one of this builder's (a lookup
+    /// that only reads the table: two threads share them for a big mesh) or new, appended
+    /// in `later`'s order. The table is then rebuilt only if a triangle is pushed after.
     pub(crate) fn merge(&mut self, later: MeshBuilder) -> Result<(), String> {
-        let mut index = Vec::with_capacity(later.vertices.len());
-        for p in &later.vertices {
-            index.push(self.lookup.index_of([p.x, p.y, p.z], &mut self.vertices)?);
+        self.merge_with(later, PARALLEL_MERGE_MIN)
+    }
+
+    /// [`Self::merge`], looking up on two threads from `parallel_min` vertices.
+    fn merge_with(&mut self, later: MeshBuilder, parallel_min: usize) -> Result<(), String> {
+        let (table, mine) = (&self.lookup, &self.vertices[..]);
+        let find = |ps: &[Point]| -> Vec<u32> {
+            ps.iter()
+                .map(|p| table.find([p.x, p.y, p.z], mine).unwrap_or(NEW))
+                .collect()
+        };
+        let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+        let mut index = if later.vertices.len() >= parallel_min.max(2) && two_cores {
+            let (front, back) = later.vertices.split_at(later.vertices.len() / 2);
+            let (mut a, b) = std::thread::scope(|sc| {
+                let job = sc.spawn(|| find(back));
+                let a = find(front);
+                (
+                    a,
+                    job.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
+                )
+            });
+            a.extend(b);
+            a
+        } else {
+            find(&later.vertices)
+        };
+        let new = index.iter().filter(|&&k| k == NEW).count();
+        if self.vertices.len() + new > NEW as usize {
+            return Err("more than 4294967294 distinct vertices".to_string());
         }
+        self.vertices.reserve_exact(new);
+        for (k, p) in index.iter_mut().zip(&later.vertices) {
+            if *k == NEW {
+                *k = self.vertices.len() as u32;
+                self.vertices.push(*p);
+            }
+        }
+        self.lookup = VertexTable::with_capacity(0);
+        self.stale_lookup = true;
         let renumber = |t: &[u32; 3]| t.map(|v| index[v as usize]);
         self.triangles.extend(later.triangles.iter().map(renumber));
         self.slivers.extend(later.slivers.iter().map(renumber));
@@ -142,6 +191,10 @@ impl MeshBuilder {
 
     #[inline]
     fn vertex(&mut self, p: [f64; 3]) -> Result<u32, String> {
+        if self.stale_lookup {
+            self.lookup = VertexTable::of(&self.vertices);
+            self.stale_lookup = false;
+        }
         self.lookup.index_of(p, &mut self.vertices)
     }
 }
@@ -161,4 +214,54 @@ pub(super) fn is_zero_area([a, b, c]: &[[f64; 3]; 3]) -> bool {
     let longest2 = dot(&e1).max(dot(&e2)).max(dot(&e3));
     let limit = DEGENERATE_RELATIVE_AREA * longest2;
     cross2 == 0.0 || cross2 < limit * limit
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Triangles of a fan around the origin, corners on a circle of `n` points.
+    fn fan(range: std::ops::Range<usize>, n: usize) -> Vec<[[f64; 3]; 3]> {
+        let at = |k: usize| {
+            let a = (k % n) as f64 * std::f64::consts::TAU / n as f64;
+            [a.cos(), a.sin(), 0.5]
+        };
+        range.map(|k| [[0.0; 3], at(k), at(k + 1)]).collect()
+    }
+
+    fn read(tris: &[[[f64; 3]; 3]]) -> MeshBuilder {
+        let mut b = MeshBuilder::new(1.0, tris.len());
+        for t in tris {
+            b.push_triangle(*t).unwrap();
+        }
+        b
+    }
+
+    #[test]
+    fn merged_halves_are_the_one_pass_builder_and_take_more_triangles() {
+        // A big fan and one of 3 triangles (a table so small that only the rebuild after
+        // the merge knows the vertices).
+        for (n, cut) in [(300, 120), (3, 1)] {
+            let all = fan(0..n, n);
+            for parallel_min in [1, usize::MAX] {
+                // The halves share the centre and the corner between them; the last
+                // triangle closes the fan onto the first half's first corner.
+                let mut first = read(&all[..cut]);
+                first.merge_with(read(&all[cut..]), parallel_min).unwrap();
+                let one = read(&all);
+                assert_eq!(first.vertices, one.vertices);
+                assert_eq!(first.triangles, one.triangles);
+                assert_eq!(first.vertices.len(), n + 1);
+                // Pushed after the merge: the old corners are found, a new one appended.
+                let again = all[0];
+                first.push_triangle(again).unwrap();
+                first
+                    .push_triangle([[0.0; 3], again[1], [9.0, 9.0, 9.0]])
+                    .unwrap();
+                assert_eq!(first.triangles[n], one.triangles[0]);
+                assert_eq!(first.triangles[n + 1], [0, 1, n as u32 + 1]);
+                assert_eq!(first.vertices.len(), n + 2);
+            }
+        }
+    }
 }

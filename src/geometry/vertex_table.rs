@@ -55,6 +55,33 @@ impl VertexTable {
         }
     }
 
+    /// The index of the vertex at exactly `p` in `vertices`, if there is one. Only reads
+    /// the table, so several threads may look up at once.
+    #[inline]
+    pub(crate) fn find(&self, p: [f64; 3], vertices: &[Point]) -> Option<u32> {
+        let key = p.map(f64::to_bits);
+        let mask = self.slots.len() - 1;
+        let mut i = hash(key) as usize & mask;
+        loop {
+            let s = self.slots[i];
+            if s == EMPTY {
+                return None;
+            }
+            let v = vertices.get(s as usize)?;
+            if [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()] == key {
+                return Some(s);
+            }
+            i = (i + 1) & mask;
+        }
+    }
+
+    /// A table of `vertices` (distinct positions), with room to grow.
+    pub(crate) fn of(vertices: &[Point]) -> Self {
+        let mut t = VertexTable { slots: Vec::new() };
+        t.grow(vertices);
+        t
+    }
+
     /// Doubles the table (at least) and re-inserts every vertex.
     fn grow(&mut self, vertices: &[Point]) {
         let mut slots = vec![EMPTY; slots_for(2 * vertices.len() + 16)];
@@ -111,5 +138,11 @@ mod tests {
         // Bitwise: the next float up is another vertex.
         let q = [f64::from_bits(0.25f64.to_bits() + 1), 0.0, 0.0];
         assert_eq!(t.index_of(q, &mut v).unwrap(), 3000);
+        // `find` reads what `index_of` stored, and so does a table rebuilt from the list.
+        for table in [&t, &VertexTable::of(&v)] {
+            assert_eq!(table.find(q, &v), Some(3000));
+            assert_eq!(table.find([0.25, 1.0, -1.0], &v), Some(1));
+            assert_eq!(table.find([0.25, 1.0, -2.0], &v), None);
+        }
     }
 }
