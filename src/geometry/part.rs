@@ -15,8 +15,10 @@ pub struct Part {
     normals: Vec<Vector>,
     bvh: Bvh,
     /// Triangle corners in BVH leaf order (`ordered[k]` is triangle `bvh.order()[k]`), so a
-    /// leaf's triangles are read from one contiguous run of memory.
-    ordered: Vec<[Point; 3]>,
+    /// leaf's triangles are read from one contiguous run of memory. Plain arrays, so the
+    /// copy starts as a zeroed allocation whose halves two threads fill (see
+    /// [`leaf_ordered`]).
+    ordered: Vec<[[f64; 3]; 3]>,
     aabb: Aabb,
     /// Unique per built part (clones share it): lets cached neighbourhoods tell parts apart.
     id: u64,
@@ -64,6 +66,32 @@ fn facet_normals(mesh: &Mesh) -> Vec<Vector> {
         .collect()
 }
 
+/// The corners of `order`'s triangles, in that order. The copy is most of a big part's
+/// memory, and first touching its pages costs more than writing them, so it is allocated
+/// zeroed (pages mapped on first write) and, from [`PARALLEL_BUILD_MIN`] triangles, two
+/// threads fill its two halves.
+fn leaf_ordered(mesh: &Mesh, order: &[u32]) -> Vec<[[f64; 3]; 3]> {
+    let mut out = vec![[[0.0; 3]; 3]; order.len()];
+    let fill = |dst: &mut [[[f64; 3]; 3]], src: &[u32]| {
+        for (d, &t) in dst.iter_mut().zip(src) {
+            *d = mesh.triangle(t as usize).map(|p| [p.x, p.y, p.z]);
+        }
+    };
+    let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
+    if order.len() >= PARALLEL_BUILD_MIN && two_cores {
+        let half = order.len() / 2;
+        let (front, back) = out.split_at_mut(half);
+        let (first, second) = order.split_at(half);
+        std::thread::scope(|sc| {
+            sc.spawn(|| fill(back, second));
+            fill(front, first);
+        });
+    } else {
+        fill(&mut out, order);
+    }
+    out
+}
+
 /// Source of [`Part`] ids (0 is never used).
 static NEXT_PART_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
@@ -86,11 +114,7 @@ impl Part {
         } else {
             (side(), tree())
         };
-        let ordered = bvh
-            .order()
-            .iter()
-            .map(|&t| mesh.triangle(t as usize))
-            .collect();
+        let ordered = leaf_ordered(&mesh, bvh.order());
         let aabb = mesh.aabb().unwrap_or(Aabb {
             min: Point::origin(),
             max: Point::origin(),
@@ -169,13 +193,13 @@ impl Part {
 
     /// The triangles of leaf `node`: index and corners, from the leaf-ordered copy.
     #[inline]
-    pub(crate) fn leaf(&self, node: &BvhNode) -> impl Iterator<Item = (u32, &[Point; 3])> {
+    pub(crate) fn leaf(&self, node: &BvhNode) -> impl Iterator<Item = (u32, [Point; 3])> + '_ {
         let s = node.first as usize;
         let e = s + node.count as usize;
         self.bvh.order()[s..e]
             .iter()
             .copied()
-            .zip(self.ordered[s..e].iter())
+            .zip(self.ordered[s..e].iter().map(|c| c.map(Point::from)))
     }
 
     /// Corners of triangle `tri`.
