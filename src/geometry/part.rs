@@ -14,11 +14,14 @@ pub struct Part {
     mesh: Mesh,
     normals: Vec<Vector>,
     bvh: Bvh,
-    /// Triangle corners in BVH leaf order (`ordered[k]` is triangle `bvh.order()[k]`), so a
-    /// leaf's triangles are read from one contiguous run of memory. Plain arrays, so the
-    /// copy starts as a zeroed allocation whose halves two threads fill (see
-    /// [`leaf_ordered`]).
-    ordered: Vec<[[f64; 3]; 3]>,
+    /// Triangle corners in BVH leaf order, so a leaf's triangles are read from one
+    /// contiguous run of memory: leaf position `k < ordered_split` is `ordered[0][k]`, the
+    /// others `ordered[1][k - ordered_split]` (triangle `bvh.order()[k]` either way). The
+    /// split is a leaf boundary (the end of the root's left subtree), so two threads fill
+    /// the halves of this copy, the largest part of a big part's memory, whose first
+    /// page touches cost more than the writes.
+    ordered: [Vec<[Point; 3]>; 2],
+    ordered_split: usize,
     aabb: Aabb,
     /// Unique per built part (clones share it): lets cached neighbourhoods tell parts apart.
     id: u64,
@@ -66,30 +69,38 @@ fn facet_normals(mesh: &Mesh) -> Vec<Vector> {
         .collect()
 }
 
-/// The corners of `order`'s triangles, in that order. The copy is most of a big part's
-/// memory, and first touching its pages costs more than writing them, so it is allocated
-/// zeroed (pages mapped on first write) and, from [`PARALLEL_BUILD_MIN`] triangles, two
-/// threads fill its two halves.
-fn leaf_ordered(mesh: &Mesh, order: &[u32]) -> Vec<[[f64; 3]; 3]> {
-    let mut out = vec![[[0.0; 3]; 3]; order.len()];
-    let fill = |dst: &mut [[[f64; 3]; 3]], src: &[u32]| {
-        for (d, &t) in dst.iter_mut().zip(src) {
-            *d = mesh.triangle(t as usize).map(|p| [p.x, p.y, p.z]);
+/// The corners of the tree's triangles in leaf order, in two halves split where the
+/// root's left subtree ends (all in the first for a leaf root or an empty tree); from
+/// [`PARALLEL_BUILD_MIN`] triangles two threads gather them.
+fn leaf_ordered(mesh: &Mesh, bvh: &Bvh) -> ([Vec<[Point; 3]>; 2], usize) {
+    let nodes = bvh.nodes();
+    // Down the right edge of the root's left subtree to its last leaf.
+    let mut split = bvh.order().len();
+    if let Some(root) = nodes.first().filter(|r| !r.is_leaf()) {
+        let mut n = &nodes[root.first as usize];
+        while !n.is_leaf() {
+            n = &nodes[n.first as usize + 1];
         }
+        split = (n.first + n.count) as usize;
+    }
+    let (first, second) = bvh.order().split_at(split);
+    let gather = |order: &[u32]| -> Vec<[Point; 3]> {
+        order.iter().map(|&t| mesh.triangle(t as usize)).collect()
     };
     let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-    if order.len() >= PARALLEL_BUILD_MIN && two_cores {
-        let half = order.len() / 2;
-        let (front, back) = out.split_at_mut(half);
-        let (first, second) = order.split_at(half);
+    let halves = if bvh.order().len() >= PARALLEL_BUILD_MIN && two_cores {
         std::thread::scope(|sc| {
-            sc.spawn(|| fill(back, second));
-            fill(front, first);
-        });
+            let job = sc.spawn(|| gather(second));
+            let a = gather(first);
+            [
+                a,
+                job.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
+            ]
+        })
     } else {
-        fill(&mut out, order);
-    }
-    out
+        [gather(first), gather(second)]
+    };
+    (halves, split)
 }
 
 /// Source of [`Part`] ids (0 is never used).
@@ -114,7 +125,7 @@ impl Part {
         } else {
             (side(), tree())
         };
-        let ordered = leaf_ordered(&mesh, bvh.order());
+        let (ordered, ordered_split) = leaf_ordered(&mesh, &bvh);
         let aabb = mesh.aabb().unwrap_or(Aabb {
             min: Point::origin(),
             max: Point::origin(),
@@ -124,6 +135,7 @@ impl Part {
             normals,
             bvh,
             ordered,
+            ordered_split,
             aabb,
             id: NEXT_PART_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             faces: None,
@@ -193,18 +205,70 @@ impl Part {
 
     /// The triangles of leaf `node`: index and corners, from the leaf-ordered copy.
     #[inline]
-    pub(crate) fn leaf(&self, node: &BvhNode) -> impl Iterator<Item = (u32, [Point; 3])> + '_ {
+    pub(crate) fn leaf(&self, node: &BvhNode) -> impl Iterator<Item = (u32, &[Point; 3])> {
         let s = node.first as usize;
         let e = s + node.count as usize;
+        let (half, at) = if s < self.ordered_split {
+            (&self.ordered[0], s)
+        } else {
+            (&self.ordered[1], s - self.ordered_split)
+        };
         self.bvh.order()[s..e]
             .iter()
             .copied()
-            .zip(self.ordered[s..e].iter().map(|c| c.map(Point::from)))
+            .zip(half[at..at + (e - s)].iter())
     }
 
     /// Corners of triangle `tri`.
     #[inline]
     pub(crate) fn corners(&self, tri: u32) -> [Point; 3] {
         self.mesh.triangle(tri as usize)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::shapes::{bumpy_sphere, height_field};
+
+    /// Every leaf gives its triangles' own corners, in the tree's order, whichever half of
+    /// the copy holds them.
+    fn leaves_match_the_mesh(part: &Part) {
+        let mut seen = 0;
+        for node in part.bvh().nodes().iter().filter(|n| n.is_leaf()) {
+            assert_eq!(
+                part.leaf(node).map(|(t, _)| t).collect::<Vec<_>>(),
+                part.bvh().leaf_triangles(node)
+            );
+            for (tri, corners) in part.leaf(node) {
+                assert_eq!(*corners, part.mesh().triangle(tri as usize));
+                seen += 1;
+            }
+        }
+        assert_eq!(seen, part.triangle_count());
+        let [a, b] = &part.ordered;
+        assert_eq!(a.len() + b.len(), part.triangle_count());
+        assert!(part.bvh().nodes().len() < 2 || !a.is_empty() && !b.is_empty());
+    }
+
+    #[test]
+    fn leaf_corners_come_from_both_halves_of_the_ordered_copy() {
+        // Small (one leaf, one thread) and past the two-thread size.
+        let one = Part::new(Mesh {
+            vertices: vec![
+                Point::origin(),
+                Point::new(1.0, 0.0, 0.0),
+                Point::new(0.0, 1.0, 0.0),
+                Point::new(0.0, 0.0, 1.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        });
+        assert_eq!(one.bvh().nodes().len(), 1);
+        leaves_match_the_mesh(&one);
+        leaves_match_the_mesh(&Part::new(bumpy_sphere(Point::origin(), 5.0, 0.3, 40, 30)));
+        let big = height_field(230, 0.5, 2.0);
+        assert!(big.triangles.len() >= PARALLEL_BUILD_MIN);
+        leaves_match_the_mesh(&Part::new(big));
+        leaves_match_the_mesh(&Part::new(Mesh::default()));
     }
 }

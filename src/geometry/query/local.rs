@@ -260,8 +260,8 @@ impl Neighbourhood {
         for &ni in &leaves[..n_leaves] {
             for (tri, corners) in part.leaf(&nodes[ni as usize]) {
                 self.tri_ids[k] = tri;
-                self.tri_boxes[k] = triangle_box(&corners);
-                self.tri_prep[k] = PreparedTriangle::new(&corners);
+                self.tri_boxes[k] = triangle_box(corners);
+                self.tri_prep[k] = PreparedTriangle::new(corners);
                 self.tri_bounds.set(k, &self.tri_prep[k]);
                 k += 1;
             }

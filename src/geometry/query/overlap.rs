@@ -98,7 +98,7 @@ impl Part {
             let node = &nodes[stack[sp] as usize];
             if node.is_leaf() {
                 for (tri, corners) in self.leaf(node) {
-                    if hit(&corners) {
+                    if hit(corners) {
                         return Some(tri);
                     }
                 }

@@ -81,7 +81,7 @@ pub(crate) fn walk<V: Visitor, const N: usize>(
         }
         if node.is_leaf() {
             for (tri, corners) in part.leaf(node) {
-                v.triangle(tri, &corners);
+                v.triangle(tri, corners);
             }
             continue;
         }
