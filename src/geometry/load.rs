@@ -78,6 +78,15 @@ pub fn load_mesh(path: &Path, units: Units) -> Result<LoadedMesh, LoadError> {
 
 /// [`load_mesh`] with the chordal tolerance (mm) STEP faces are tessellated to.
 pub fn load_mesh_with(path: &Path, units: Units, tolerance: f64) -> Result<LoadedMesh, LoadError> {
+    if let Some(parsed) = stl::read_big_binary(path, units.to_mm()) {
+        return parsed
+            .and_then(|p| p.finish(units))
+            .map_err(|(location, message)| LoadError {
+                file: path.to_path_buf(),
+                location,
+                message,
+            });
+    }
     let bytes = std::fs::read(path).map_err(|e| LoadError {
         file: path.to_path_buf(),
         location: Location::Whole,

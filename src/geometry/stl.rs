@@ -157,6 +157,16 @@ const PARALLEL_PARSE_MIN: usize = 200_000;
 /// file) into a new builder; errors give the file's byte offset and triangle number.
 fn read_records(data: &[u8], first: usize, scale: f64) -> Result<MeshBuilder, ParseError> {
     let mut builder = MeshBuilder::new(scale, data.len() / RECORD as usize);
+    read_records_into(&mut builder, data, first)?;
+    Ok(builder)
+}
+
+/// [`read_records`] into `builder`.
+fn read_records_into(
+    builder: &mut MeshBuilder,
+    data: &[u8],
+    first: usize,
+) -> Result<(), ParseError> {
     for (i, record) in data.chunks_exact(RECORD as usize).enumerate() {
         let i = first + i;
         let offset = HEADER + RECORD * i as u64;
@@ -188,7 +198,7 @@ fn read_records(data: &[u8], first: usize, scale: f64) -> Result<MeshBuilder, Pa
             .push_triangle(corners)
             .map_err(|m| (Location::Byte(offset), m))?;
     }
-    Ok(builder)
+    Ok(())
 }
 
 /// Where the ASCII parser is in the `solid / facet / outer loop / vertex` nesting.
@@ -381,6 +391,9 @@ pub(crate) fn parse_vertex<'a>(
 pub(crate) fn show(token: &[u8]) -> String {
     String::from_utf8_lossy(token).chars().take(40).collect()
 }
+
+mod file;
+pub(crate) use file::read_big_binary;
 
 #[cfg(test)]
 mod tests;
