@@ -112,36 +112,7 @@ impl Bvh {
         if items.len() < parallel_min.max(2 * MAX_LEAF_SIZE + 1) || !two_cores {
             bvh.depth = grow(&mut bvh.nodes, &mut items, centroids, 0);
         } else {
-            // The root's split, then its two subtrees on two threads, each into its own
-            // node list; the lists are then appended with their indices moved. The splits
-            // are the same as the one-thread build's, so the tree is too (only where the
-            // nodes sit in the array differs).
-            let (mid, [lb, lc, rb, rc]) = split(&mut items, &centroids, 0);
-            bvh.nodes[0].first = 1;
-            bvh.nodes.push(lb.node());
-            bvh.nodes.push(rb.node());
-            let (left, right) = items.split_at_mut(mid);
-            let ((mut ln, ld), (mut rn, rd)) = std::thread::scope(|sc| {
-                let job = sc.spawn(move || {
-                    let mut nodes = vec![rb.node()];
-                    let depth = grow(&mut nodes, right, rc, 1);
-                    (nodes, depth)
-                });
-                let mut nodes = vec![lb.node()];
-                let depth = grow(&mut nodes, left, lc, 1);
-                let other = job.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
-                ((nodes, depth), other)
-            });
-            bvh.depth = ld.max(rd);
-            // Local index 0 is the subtree's root (already at 1 or 2); the rest follow.
-            let l_base = 3;
-            let r_base = l_base + ln.len() - 1;
-            relocate(&mut ln, 1, l_base, 0);
-            relocate(&mut rn, 2, r_base, mid as u32);
-            bvh.nodes[1] = ln[0];
-            bvh.nodes[2] = rn[0];
-            bvh.nodes.extend_from_slice(&ln[1..]);
-            bvh.nodes.extend_from_slice(&rn[1..]);
+            bvh.depth = grow_on_two_threads(&mut bvh.nodes, &mut items, centroids);
         }
         bvh.order = items.iter().map(|it| it.tri).collect();
         debug_assert!((bvh.depth as usize) < TRAVERSAL_STACK);
@@ -194,6 +165,110 @@ fn grow(nodes: &mut Vec<BvhNode>, items: &mut [Item], centroids: Bin, depth: u32
         });
     }
     deepest
+}
+
+/// Open subtrees [`grow_on_two_threads`] shares out at most.
+const MAX_SHARED: usize = 64;
+
+/// [`grow`] on two threads. The top of the tree is split here, largest open subtree first,
+/// until the open subtrees can be shared out (largest first, each to the thread with
+/// fewer items) with at most 55% of the items on either thread: a root split as uneven
+/// as the turbine blade's (a fifth of its triangles on one side) would otherwise leave
+/// one thread idle most of the build. Each thread builds its subtrees into node lists of
+/// their own, which are then appended with their indices moved. The splits are the
+/// one-thread build's, so the tree is too (only where the nodes sit in the array differs).
+fn grow_on_two_threads(nodes: &mut Vec<BvhNode>, items: &mut [Item], centroids: Bin) -> u32 {
+    let n = items.len();
+    let size = |t: &Task| t.hi - t.lo;
+    let mut open = vec![Task {
+        node: 0,
+        lo: 0,
+        hi: n,
+        depth: 0,
+        centroids,
+    }];
+    let mut deepest = 0;
+    let shares = loop {
+        let mut by_size: Vec<usize> = (0..open.len()).collect();
+        by_size.sort_by_key(|&i| std::cmp::Reverse(size(&open[i])));
+        let mut load = [0usize; 2];
+        let mut share = vec![0usize; open.len()];
+        for &i in &by_size {
+            let t = usize::from(load[1] < load[0]);
+            share[i] = t;
+            load[t] += size(&open[i]);
+        }
+        let largest = by_size[0];
+        let balanced = open.len() >= 2 && 20 * load[0].max(load[1]) <= 11 * n;
+        if balanced || open.len() >= MAX_SHARED || size(&open[largest]) <= MAX_LEAF_SIZE {
+            break share;
+        }
+        let task = open.swap_remove(largest);
+        let range = &mut items[task.lo..task.hi];
+        let (mid, [lb, lc, rb, rc]) = split(range, &task.centroids, task.depth);
+        let left = nodes.len();
+        nodes.push(lb.node());
+        nodes.push(rb.node());
+        nodes[task.node].first = left as u32;
+        let depth = task.depth + 1;
+        deepest = deepest.max(depth);
+        let mid = task.lo + mid;
+        open.push(Task {
+            node: left,
+            lo: task.lo,
+            hi: mid,
+            depth,
+            centroids: lc,
+        });
+        open.push(Task {
+            node: left + 1,
+            lo: mid,
+            hi: task.hi,
+            depth,
+            centroids: rc,
+        });
+    };
+    // The open subtrees cover the items in disjoint ranges: cut them apart in order.
+    let mut tasks: Vec<(Task, usize)> = open.into_iter().zip(shares).collect();
+    tasks.sort_by_key(|(t, _)| t.lo);
+    let mut jobs: [Vec<Job>; 2] = [Vec::new(), Vec::new()];
+    let mut rest = items;
+    for (task, thread) in tasks {
+        let (range, tail) = std::mem::take(&mut rest).split_at_mut(size(&task));
+        rest = tail;
+        jobs[thread].push((nodes[task.node], task, range));
+    }
+    let [mine, theirs] = jobs;
+    let (a, b) = std::thread::scope(|sc| {
+        let job = sc.spawn(move || grow_jobs(theirs));
+        let a = grow_jobs(mine);
+        (
+            a,
+            job.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
+        )
+    });
+    for (node, lo, mut local, depth) in a.into_iter().chain(b) {
+        deepest = deepest.max(depth);
+        relocate(&mut local, node as u32, nodes.len(), lo as u32);
+        nodes[node] = local[0];
+        nodes.extend_from_slice(&local[1..]);
+    }
+    deepest
+}
+
+/// An open subtree for a thread: its node as it stands, its task, its items.
+type Job<'a> = (BvhNode, Task, &'a mut [Item]);
+
+/// Grows each job's subtree into a node list of its own (local index 0 its root); gives
+/// back the root's index in the whole tree, its first item, the list and the depth reached.
+fn grow_jobs(jobs: Vec<Job<'_>>) -> Vec<(usize, usize, Vec<BvhNode>, u32)> {
+    jobs.into_iter()
+        .map(|(root, task, range)| {
+            let mut local = vec![root];
+            let depth = grow(&mut local, range, task.centroids, task.depth);
+            (task.node, task.lo, local, depth)
+        })
+        .collect()
 }
 
 /// Moves a subtree's nodes built by [`grow`] into the whole tree: its root goes to `root`,
