@@ -16,6 +16,7 @@
 //!   closed part whose slivers are dropped still counts as closed. Triangles with a
 //!   repeated vertex are points or segments and have no edges.
 
+use super::edges::count_edges;
 use super::error::{LoadError, LoadWarning, Location, ParseError};
 pub(crate) use super::mesh_builder::MeshBuilder;
 use super::step::{self, BrepFaces};
@@ -261,8 +262,10 @@ impl Parsed {
                 ),
             ));
         }
-        let (boundary_edges, non_manifold_edges) =
-            count_edges(&[&builder.triangles, &builder.slivers]);
+        let (boundary_edges, non_manifold_edges) = count_edges(
+            &[&builder.triangles, &builder.slivers],
+            builder.vertices.len(),
+        );
         let mut builder = builder;
         builder.drop_unused_vertices();
         if builder.degenerate > 0 {
@@ -292,67 +295,6 @@ impl Parsed {
         })
     }
 }
-
-/// Number of edges used by exactly one triangle and by more than two, over all `groups`.
-fn count_edges(groups: &[&[[u32; 3]]]) -> (usize, usize) {
-    let total: usize = groups.iter().map(|g| g.len()).sum();
-    let mut edges: Vec<u64> = Vec::with_capacity(total.saturating_mul(3));
-    for &[a, b, c] in groups.iter().flat_map(|g| g.iter()) {
-        for (p, q) in [(a, b), (b, c), (c, a)] {
-            let (lo, hi) = if p < q { (p, q) } else { (q, p) };
-            edges.push((u64::from(lo) << 32) | u64::from(hi));
-        }
-    }
-    // Two sorted halves (on two threads for a big mesh), walked as one merged sequence.
-    let half = edges.len() / 2;
-    let (front, back) = edges.split_at_mut(half);
-    let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-    if front.len() >= PARALLEL_EDGES_MIN && two_cores {
-        std::thread::scope(|sc| {
-            sc.spawn(|| back.sort_unstable());
-            front.sort_unstable();
-        });
-    } else {
-        front.sort_unstable();
-        back.sort_unstable();
-    }
-    let (mut boundary, mut non_manifold) = (0, 0);
-    let mut tally = |run: usize| match run {
-        1 => boundary += 1,
-        0 | 2 => {}
-        _ => non_manifold += 1,
-    };
-    let (mut i, mut j) = (0, 0);
-    let (mut last, mut run) = (None, 0);
-    loop {
-        let next = match (front.get(i), back.get(j)) {
-            (Some(&x), Some(&y)) if x <= y => {
-                i += 1;
-                x
-            }
-            (_, Some(&y)) => {
-                j += 1;
-                y
-            }
-            (Some(&x), None) => {
-                i += 1;
-                x
-            }
-            (None, None) => break,
-        };
-        if last == Some(next) {
-            run += 1;
-        } else {
-            tally(run);
-            (last, run) = (Some(next), 1);
-        }
-    }
-    tally(run);
-    (boundary, non_manifold)
-}
-
-/// From this many edges in each half, [`count_edges`] sorts the halves on two threads.
-const PARALLEL_EDGES_MIN: usize = 300_000;
 
 /// File coordinates further from zero than this (mm, after scaling) are refused: edge
 /// cross products of coordinates near `f64::MAX` overflow to infinity, which would give

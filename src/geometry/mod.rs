@@ -2,6 +2,7 @@
 //! allocation-free queries the servo uses; the part's pose on the CMM table.
 
 pub mod bvh;
+mod edges;
 pub mod error;
 pub mod info;
 pub mod load;
