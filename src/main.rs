@@ -133,6 +133,10 @@ enum Command {
         /// Run the tick pass this many times, each from a fresh servo.
         #[arg(long, default_value_t = 1)]
         repeat: usize,
+        /// Stop after loading and building the part (only `load_s`, `build_s` and the
+        /// memory are measured).
+        #[arg(long)]
+        load_only: bool,
     },
     /// Write points.csv (a sliding 1 kHz trajectory) and segments.csv for `hvcmm bench`.
     BenchInputs {
@@ -507,6 +511,7 @@ fn run(cli: Cli) -> Result<()> {
             json,
             units,
             repeat,
+            load_only,
         }) => hvcmm::bench::cli_bench(
             hvcmm::bench::BenchConfig {
                 part,
@@ -514,6 +519,7 @@ fn run(cli: Cli) -> Result<()> {
                 segments,
                 units,
                 repeat,
+                load_only,
             },
             json.as_deref(),
         ),
