@@ -33,21 +33,34 @@ impl VertexTable {
         if 2 * (vertices.len() + 1) > self.slots.len() {
             self.grow(vertices);
         }
-        let key = p.map(f64::to_bits);
+        let slot = match self.probe(p.map(f64::to_bits), vertices) {
+            Ok(s) => return Ok(s),
+            Err(slot) => slot,
+        };
+        let index = u32::try_from(vertices.len())
+            .ok()
+            .filter(|&k| k != EMPTY)
+            .ok_or_else(|| "more than 4294967294 distinct vertices".to_string())?;
+        self.slots[slot] = index;
+        vertices.push(Point::new(p[0], p[1], p[2]));
+        Ok(index)
+    }
+
+    /// Where the vertex with coordinate bits `key` is: `Ok` its index, or `Err` the empty
+    /// slot where it would go (`usize::MAX` if the table names a vertex `vertices` lacks,
+    /// which a table of those vertices never does).
+    #[inline]
+    fn probe(&self, key: [u64; 3], vertices: &[Point]) -> Result<u32, usize> {
         let mask = self.slots.len() - 1;
         let mut i = hash(key) as usize & mask;
         loop {
             let s = self.slots[i];
             if s == EMPTY {
-                let index = u32::try_from(vertices.len())
-                    .ok()
-                    .filter(|&k| k != EMPTY)
-                    .ok_or_else(|| "more than 4294967294 distinct vertices".to_string())?;
-                self.slots[i] = index;
-                vertices.push(Point::new(p[0], p[1], p[2]));
-                return Ok(index);
+                return Err(i);
             }
-            let v = &vertices[s as usize];
+            let Some(v) = vertices.get(s as usize) else {
+                return Err(usize::MAX);
+            };
             if [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()] == key {
                 return Ok(s);
             }
@@ -59,20 +72,7 @@ impl VertexTable {
     /// the table, so several threads may look up at once.
     #[inline]
     pub(crate) fn find(&self, p: [f64; 3], vertices: &[Point]) -> Option<u32> {
-        let key = p.map(f64::to_bits);
-        let mask = self.slots.len() - 1;
-        let mut i = hash(key) as usize & mask;
-        loop {
-            let s = self.slots[i];
-            if s == EMPTY {
-                return None;
-            }
-            let v = vertices.get(s as usize)?;
-            if [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()] == key {
-                return Some(s);
-            }
-            i = (i + 1) & mask;
-        }
+        self.probe(p.map(f64::to_bits), vertices).ok()
     }
 
     /// A table of `vertices` (distinct positions), with room to grow.

@@ -140,29 +140,10 @@ fn grow(nodes: &mut Vec<BvhNode>, items: &mut [Item], centroids: Bin, depth: u32
             nodes[task.node].count = count as u32;
             continue;
         }
-        let range = &mut items[task.lo..task.hi];
-        let (mid, [lb, lc, rb, rc]) = split(range, &task.centroids, task.depth);
-        let left = nodes.len();
-        nodes.push(lb.node());
-        nodes.push(rb.node());
-        nodes[task.node].first = left as u32;
+        let [left, right] = split_task(&task, items, nodes);
         nodes[task.node].count = 0;
-        let depth = task.depth + 1;
-        let mid = task.lo + mid;
-        work.push(Task {
-            node: left + 1,
-            lo: mid,
-            hi: task.hi,
-            depth,
-            centroids: rc,
-        });
-        work.push(Task {
-            node: left,
-            lo: task.lo,
-            hi: mid,
-            depth,
-            centroids: lc,
-        });
+        work.push(right);
+        work.push(left);
     }
     deepest
 }
@@ -204,29 +185,10 @@ fn grow_on_two_threads(nodes: &mut Vec<BvhNode>, items: &mut [Item], centroids: 
             break share;
         }
         let task = open.swap_remove(largest);
-        let range = &mut items[task.lo..task.hi];
-        let (mid, [lb, lc, rb, rc]) = split(range, &task.centroids, task.depth);
-        let left = nodes.len();
-        nodes.push(lb.node());
-        nodes.push(rb.node());
-        nodes[task.node].first = left as u32;
-        let depth = task.depth + 1;
-        deepest = deepest.max(depth);
-        let mid = task.lo + mid;
-        open.push(Task {
-            node: left,
-            lo: task.lo,
-            hi: mid,
-            depth,
-            centroids: lc,
-        });
-        open.push(Task {
-            node: left + 1,
-            lo: mid,
-            hi: task.hi,
-            depth,
-            centroids: rc,
-        });
+        let [left, right] = split_task(&task, items, nodes);
+        deepest = deepest.max(left.depth);
+        open.push(left);
+        open.push(right);
     };
     // The open subtrees cover the items in disjoint ranges: cut them apart in order.
     let mut tasks: Vec<(Task, usize)> = open.into_iter().zip(shares).collect();
@@ -310,6 +272,35 @@ fn bounds_of(items: &[Item]) -> (Bin, Bin) {
         c.grow(&c_, &c_, 1);
     }
     (b, c)
+}
+
+/// Splits `task`'s items (see [`split`]), appends its node's two children to `nodes` and
+/// points the node at them; the children's tasks, left first.
+fn split_task(task: &Task, items: &mut [Item], nodes: &mut Vec<BvhNode>) -> [Task; 2] {
+    let range = &mut items[task.lo..task.hi];
+    let (mid, [lb, lc, rb, rc]) = split(range, &task.centroids, task.depth);
+    let left = nodes.len();
+    nodes.push(lb.node());
+    nodes.push(rb.node());
+    nodes[task.node].first = left as u32;
+    let depth = task.depth + 1;
+    let mid = task.lo + mid;
+    [
+        Task {
+            node: left,
+            lo: task.lo,
+            hi: mid,
+            depth,
+            centroids: lc,
+        },
+        Task {
+            node: left + 1,
+            lo: mid,
+            hi: task.hi,
+            depth,
+            centroids: rc,
+        },
+    ]
 }
 
 /// Partitions `items` (more than `MAX_LEAF_SIZE`) into two non-empty halves; returns the
