@@ -88,7 +88,7 @@ impl fmt::Display for LoadWarning {
             LoadWarning::Tiny { size_mm } => write!(
                 f,
                 "the part is only {size_mm:.3} mm across: if its file is in metres, open it \
-                 with --units m ({:.0} mm)",
+                 in m ({:.0} mm; --units m, or the Part panel's units)",
                 size_mm * 1000.0
             ),
         }

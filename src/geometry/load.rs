@@ -451,7 +451,7 @@ mod tests {
         let m = builder_with(&[tri(0.156)]).finish(Units::Mm).unwrap();
         let w = tiny(&m).expect("flagged");
         assert!(
-            w.contains("0.156 mm across") && w.contains("--units m (156 mm)"),
+            w.contains("0.156 mm across") && w.contains("in m (156 mm; --units m"),
             "{w}"
         );
         // A millimetre part, or the same file told to be in metres or inches, is not.
