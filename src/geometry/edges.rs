@@ -3,6 +3,8 @@
 //! vertex's few higher neighbours sorted and counted; two threads share the vertices of
 //! a big mesh.
 
+use super::parallel::{join, two_cores};
+
 /// From this many edges, the buckets are counted on two threads.
 const PARALLEL_EDGES_MIN: usize = 600_000;
 
@@ -60,18 +62,11 @@ fn count_edges_with(
         }
         (boundary, non_manifold)
     };
-    let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-    if higher.len() >= parallel_min.max(1) && two_cores {
+    if higher.len() >= parallel_min.max(1) && two_cores() {
         let mid = vertices / 2;
         let (front, back) = higher.split_at_mut(start[mid]);
-        let ((b0, n0), (b1, n1)) = std::thread::scope(|sc| {
-            let job = sc.spawn(|| tally(mid, vertices, back));
-            let first = tally(0, mid, front);
-            (
-                first,
-                job.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
-            )
-        });
+        let ((b0, n0), (b1, n1)) =
+            join(true, || tally(0, mid, front), || tally(mid, vertices, back));
         (b0 + b1, n0 + n1)
     } else {
         tally(0, vertices, &mut higher)

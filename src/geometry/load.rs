@@ -21,7 +21,6 @@ use super::error::{LoadError, LoadWarning, Location, ParseError};
 pub(crate) use super::mesh_builder::MeshBuilder;
 use super::step::{self, BrepFaces};
 use super::{obj, stl, Mesh, Units};
-use crate::math::Point;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::sync::Arc;
@@ -280,15 +279,17 @@ impl Parsed {
                 edges: non_manifold_edges,
             });
         }
-        let size_mm = largest_side(&builder.vertices);
-        if units == Units::Mm && size_mm < TINY_MM {
+        let mesh = Mesh {
+            vertices: builder.vertices,
+            triangles: builder.triangles,
+        };
+        // (A STEP file declares its unit: only meshes are told theirs by the caller.)
+        let size_mm = mesh.aabb().map_or(0.0, |b| (b.max - b.min).max());
+        if units == Units::Mm && format != Format::Step && size_mm < TINY_MM {
             warnings.push(LoadWarning::Tiny { size_mm });
         }
         Ok(LoadedMesh {
-            mesh: Mesh {
-                vertices: builder.vertices,
-                triangles: builder.triangles,
-            },
+            mesh,
             format,
             units,
             source_triangles: builder.source_triangles,
@@ -305,17 +306,6 @@ impl Parsed {
 /// [`LoadWarning::Tiny`]: the test parts in metres (a 156 mm bunny, a 52 mm flange) read
 /// as under a millimetre, smaller than the probe's tip.
 const TINY_MM: f64 = 1.0;
-
-/// The largest side of the vertices' bounding box (0 for none).
-fn largest_side(vertices: &[Point]) -> f64 {
-    let Some(first) = vertices.first() else {
-        return 0.0;
-    };
-    let (lo, hi) = vertices
-        .iter()
-        .fold((*first, *first), |(lo, hi), v| (lo.inf(v), hi.sup(v)));
-    (hi - lo).max()
-}
 
 /// File coordinates further from zero than this (mm, after scaling) are refused: edge
 /// cross products of coordinates near `f64::MAX` overflow to infinity, which would give

@@ -3,6 +3,7 @@
 //! read two halves of one file on two threads.
 
 use super::load::{MAX_COORDINATE_MM, SNAP_TO_ZERO_MM};
+use super::parallel::{join, two_cores};
 use super::vertex_table::VertexTable;
 use crate::math::Point;
 
@@ -118,17 +119,9 @@ impl MeshBuilder {
                 .map(|p| table.find([p.x, p.y, p.z], mine).unwrap_or(NEW))
                 .collect()
         };
-        let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-        let mut index = if later.vertices.len() >= parallel_min.max(2) && two_cores {
+        let mut index = if later.vertices.len() >= parallel_min.max(2) && two_cores() {
             let (front, back) = later.vertices.split_at(later.vertices.len() / 2);
-            let (mut a, b) = std::thread::scope(|sc| {
-                let job = sc.spawn(|| find(back));
-                let a = find(front);
-                (
-                    a,
-                    job.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
-                )
-            });
+            let (mut a, b) = join(true, || find(front), || find(back));
             a.extend(b);
             a
         } else {

@@ -9,6 +9,7 @@ pub mod load;
 pub mod mesh;
 mod mesh_builder;
 pub mod obj;
+mod parallel;
 pub mod part;
 pub mod pose;
 pub mod query;

@@ -4,6 +4,7 @@
 
 use super::bvh::{Bvh, BvhNode, PARALLEL_BUILD_MIN};
 use super::mesh::{Aabb, Mesh};
+use super::parallel::{join, two_cores};
 use super::step::BrepFaces;
 use crate::math::{Point, Vector};
 use std::sync::Arc;
@@ -87,20 +88,9 @@ fn leaf_ordered(mesh: &Mesh, bvh: &Bvh) -> ([Vec<[Point; 3]>; 2], usize) {
     let gather = |order: &[u32]| -> Vec<[Point; 3]> {
         order.iter().map(|&t| mesh.triangle(t as usize)).collect()
     };
-    let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-    let halves = if bvh.order().len() >= PARALLEL_BUILD_MIN && two_cores {
-        std::thread::scope(|sc| {
-            let job = sc.spawn(|| gather(second));
-            let a = gather(first);
-            [
-                a,
-                job.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
-            ]
-        })
-    } else {
-        [gather(first), gather(second)]
-    };
-    (halves, split)
+    let parallel = bvh.order().len() >= PARALLEL_BUILD_MIN && two_cores();
+    let (a, b) = join(parallel, || gather(first), || gather(second));
+    ([a, b], split)
 }
 
 /// Source of [`Part`] ids (0 is never used).
@@ -115,16 +105,7 @@ impl Part {
         let tree = || Bvh::build_by(n, |k| mesh.triangle(k));
         // From the size where the tree's build goes parallel, the normals are computed on
         // a second thread while the tree's root is split.
-        let ((normals, density), bvh) = if n >= PARALLEL_BUILD_MIN {
-            std::thread::scope(|sc| {
-                let job = sc.spawn(side);
-                let bvh = tree();
-                let side = job.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
-                (side, bvh)
-            })
-        } else {
-            (side(), tree())
-        };
+        let (bvh, (normals, density)) = join(n >= PARALLEL_BUILD_MIN, tree, side);
         let (ordered, ordered_split) = leaf_ordered(&mesh, &bvh);
         let aabb = mesh.aabb().unwrap_or(Aabb {
             min: Point::origin(),

@@ -3,6 +3,7 @@
 
 use super::error::{LoadWarning, Location, ParseError};
 use super::load::{Format, MeshBuilder, Parsed};
+use super::parallel::{join, two_cores};
 
 /// Bytes before the first binary triangle record: 80-byte header + u32 count.
 const HEADER: u64 = 84;
@@ -114,21 +115,17 @@ fn parse_binary_with(bytes: &[u8], scale: f64, parallel_min: usize) -> Result<Pa
         .and_then(|end| bytes.get(HEADER as usize..end))
         .unwrap_or_default();
     let records = data.len() / RECORD as usize;
-    let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-    let builder = if records >= parallel_min.max(2) && two_cores {
+    let builder = if records >= parallel_min.max(2) && two_cores() {
         // Two halves on two threads, then merged: the vertices keep their first-occurrence
         // order, so the mesh is the one a single pass gives; the first half's error, if
         // any, is the file's first.
         let half = records / 2;
         let (front, back) = data.split_at(half * RECORD as usize);
-        let (first, second) = std::thread::scope(|sc| {
-            let job = sc.spawn(|| read_records(back, half, scale));
-            let first = read_records(front, 0, scale);
-            (
-                first,
-                job.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
-            )
-        });
+        let (first, second) = join(
+            true,
+            || read_records(front, 0, scale),
+            || read_records(back, half, scale),
+        );
         let mut builder = first?;
         builder
             .merge(second?)

@@ -1,6 +1,7 @@
 //! The binned-SAH build of a [`Bvh`] (see the parent module for the tree's layout).
 
 use super::{f32_down, f32_up, Bvh, BvhNode, MAX_LEAF_SIZE, SAH_DEPTH_LIMIT, TRAVERSAL_STACK};
+use crate::geometry::parallel::{join, two_cores};
 use crate::math::Point;
 
 const BINS: usize = 16;
@@ -108,8 +109,7 @@ impl Bvh {
         }
         let (bounds, centroids) = bounds_of(&items);
         bvh.nodes.push(bounds.node());
-        let two_cores = std::thread::available_parallelism().is_ok_and(|n| n.get() > 1);
-        if items.len() < parallel_min.max(2 * MAX_LEAF_SIZE + 1) || !two_cores {
+        if items.len() < parallel_min.max(2 * MAX_LEAF_SIZE + 1) || !two_cores() {
             bvh.depth = grow(&mut bvh.nodes, &mut items, centroids, 0);
         } else {
             bvh.depth = grow_on_two_threads(&mut bvh.nodes, &mut items, centroids);
@@ -201,14 +201,7 @@ fn grow_on_two_threads(nodes: &mut Vec<BvhNode>, items: &mut [Item], centroids: 
         jobs[thread].push((nodes[task.node], task, range));
     }
     let [mine, theirs] = jobs;
-    let (a, b) = std::thread::scope(|sc| {
-        let job = sc.spawn(move || grow_jobs(theirs));
-        let a = grow_jobs(mine);
-        (
-            a,
-            job.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
-        )
-    });
+    let (a, b) = join(true, || grow_jobs(mine), move || grow_jobs(theirs));
     for (node, lo, mut local, depth) in a.into_iter().chain(b) {
         deepest = deepest.max(depth);
         relocate(&mut local, node as u32, nodes.len(), lo as u32);

@@ -5,6 +5,7 @@
 use super::{read_records_into, HEADER, PARALLEL_PARSE_MIN, RECORD};
 use crate::geometry::error::{Location, ParseError};
 use crate::geometry::load::{Format, MeshBuilder, Parsed};
+use crate::geometry::parallel::{join, two_cores};
 use std::fs::File;
 use std::path::Path;
 
@@ -28,7 +29,7 @@ fn read_with(
     piece: usize,
 ) -> Option<Result<Parsed, ParseError>> {
     use std::os::unix::fs::FileExt;
-    if !std::thread::available_parallelism().is_ok_and(|n| n.get() > 1) {
+    if !two_cores() {
         return None;
     }
     let file = File::open(path).ok()?;
@@ -64,14 +65,7 @@ fn read_with(
     };
     // As the whole-file parse: two halves, merged; the first half's error is the file's.
     let half = records / 2;
-    let (first, second) = std::thread::scope(|sc| {
-        let job = sc.spawn(|| read(half, records));
-        let first = read(0, half);
-        (
-            first,
-            job.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
-        )
-    });
+    let (first, second) = join(true, || read(0, half), || read(half, records));
     Some(merged(first, second, half))
 }
 
