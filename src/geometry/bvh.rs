@@ -229,6 +229,9 @@ impl Bvh {
 }
 
 mod build;
+mod disk;
+
+pub use disk::{node_disks, NodeDisk, NO_DISK};
 
 #[cfg(test)]
 mod tests;

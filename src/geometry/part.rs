@@ -2,7 +2,7 @@
 //!
 //! The queries themselves live in [`crate::geometry::query`].
 
-use super::bvh::{Bvh, BvhNode, PARALLEL_BUILD_MIN};
+use super::bvh::{node_disks, Bvh, BvhNode, NodeDisk, PARALLEL_BUILD_MIN};
 use super::mesh::{Aabb, Mesh};
 use super::parallel::{join, two_cores};
 use super::step::BrepFaces;
@@ -23,6 +23,9 @@ pub struct Part {
     /// page touches cost more than the writes.
     ordered: [Vec<[Point; 3]>; 2],
     ordered_split: usize,
+    /// Each node's thick disk (parallel to the tree's nodes): the oriented bound the
+    /// closest-point and sphere-cast walks take beside the box.
+    disks: Vec<NodeDisk>,
     aabb: Aabb,
     /// Unique per built part (clones share it): lets cached neighbourhoods tell parts apart.
     id: u64,
@@ -93,6 +96,23 @@ fn leaf_ordered(mesh: &Mesh, bvh: &Bvh) -> ([Vec<[Point; 3]>; 2], usize) {
     ([a, b], split)
 }
 
+/// The corners of leaf `node`'s triangles in the leaf-ordered copy (see [`Part`]'s
+/// `ordered`).
+#[inline]
+fn leaf_slice<'a>(
+    ordered: &'a [Vec<[Point; 3]>; 2],
+    split: usize,
+    node: &BvhNode,
+) -> &'a [[Point; 3]] {
+    let s = node.first as usize;
+    let e = s + node.count as usize;
+    if s < split {
+        &ordered[0][s..e]
+    } else {
+        &ordered[1][s - split..e - split]
+    }
+}
+
 /// Source of [`Part`] ids (0 is never used).
 static NEXT_PART_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
@@ -107,6 +127,12 @@ impl Part {
         // a second thread while the tree's root is split.
         let (bvh, (normals, density)) = join(n >= PARALLEL_BUILD_MIN, tree, side);
         let (ordered, ordered_split) = leaf_ordered(&mesh, &bvh);
+        let parallel = n >= PARALLEL_BUILD_MIN && two_cores();
+        let disks = node_disks(
+            bvh.nodes(),
+            |node| leaf_slice(&ordered, ordered_split, node).iter(),
+            parallel,
+        );
         let aabb = mesh.aabb().unwrap_or(Aabb {
             min: Point::origin(),
             max: Point::origin(),
@@ -117,6 +143,7 @@ impl Part {
             bvh,
             ordered,
             ordered_split,
+            disks,
             aabb,
             id: NEXT_PART_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             faces: None,
@@ -189,15 +216,16 @@ impl Part {
     pub(crate) fn leaf(&self, node: &BvhNode) -> impl Iterator<Item = (u32, &[Point; 3])> {
         let s = node.first as usize;
         let e = s + node.count as usize;
-        let (half, at) = if s < self.ordered_split {
-            (&self.ordered[0], s)
-        } else {
-            (&self.ordered[1], s - self.ordered_split)
-        };
         self.bvh.order()[s..e]
             .iter()
             .copied()
-            .zip(half[at..at + (e - s)].iter())
+            .zip(leaf_slice(&self.ordered, self.ordered_split, node).iter())
+    }
+
+    /// The nodes' thick disks, parallel to [`Bvh::nodes`].
+    #[inline]
+    pub(crate) fn disks(&self) -> &[NodeDisk] {
+        &self.disks
     }
 
     /// Corners of triangle `tri`.

@@ -3,7 +3,7 @@
 use super::local::SEEDED_STACK;
 use super::traverse::{walk, Visitor};
 use super::triangle::closest_point_on_triangle;
-use crate::geometry::bvh::{BvhNode, TRAVERSAL_STACK};
+use crate::geometry::bvh::{BvhNode, NodeDisk, TRAVERSAL_STACK};
 use crate::geometry::part::Part;
 use crate::math::Point;
 
@@ -113,10 +113,21 @@ impl Nearest {
 
 impl Visitor for Nearest {
     const BEST_FIRST: bool = true;
+    const DISKS: bool = true;
 
     #[inline]
     fn key(&self, node: &BvhNode) -> Option<f64> {
         Some(node.distance_squared(&self.p))
+    }
+
+    /// The farther of the box and the thick disk: on a fine surface the disk's bound
+    /// rejects the boxes around the nearest point that the box's does not.
+    #[inline]
+    fn key_disk(&self, node: &BvhNode, disk: &NodeDisk) -> Option<f64> {
+        Some(
+            node.distance_squared(&self.p)
+                .max(disk.distance_squared_below(&self.p)),
+        )
     }
 
     #[inline]

@@ -33,6 +33,8 @@ mod tests_brute;
 #[cfg(test)]
 mod tests_coherent;
 #[cfg(test)]
+mod tests_disks;
+#[cfg(test)]
 mod tests_parry;
 #[cfg(test)]
 mod tests_perf;

@@ -3,7 +3,7 @@
 use super::local::SEEDED_STACK;
 use super::traverse::{walk, Visitor};
 use super::triangle::{closest_point_on_triangle, inside_prism};
-use crate::geometry::bvh::{BvhNode, TRAVERSAL_STACK};
+use crate::geometry::bvh::{BvhNode, NodeDisk, TRAVERSAL_STACK};
 use crate::geometry::part::Part;
 use crate::math::{Point, Vector};
 
@@ -479,6 +479,7 @@ struct Sweep {
 
 impl Visitor for Sweep {
     const BEST_FIRST: bool = true;
+    const DISKS: bool = true;
 
     #[inline]
     fn key(&self, n: &BvhNode) -> Option<f64> {
@@ -494,6 +495,16 @@ impl Visitor for Sweep {
         let (lo, hi) = n.bounds();
         let reach = box_reach_time(&lo, &hi, &self.start, &self.d, self.margin)?;
         Some(entry.max(reach))
+    }
+
+    /// The box's key, and the time the path can first come within the margin of the
+    /// node's thick disk: a ball sliding over a fine surface passes beside the disks of
+    /// the patches around its contact that its boxes cannot tell from the surface.
+    #[inline]
+    fn key_disk(&self, n: &BvhNode, disk: &NodeDisk) -> Option<f64> {
+        let boxed = self.key(n)?;
+        let disk = disk.sweep_entry(&self.start, &self.d, self.margin, self.best_t)?;
+        Some(boxed.max(disk))
     }
 
     #[inline]

@@ -6,7 +6,7 @@
 //! whole instead of descending (the neighbourhood's subtrees) or end the walk.
 //! Allocation-free.
 
-use crate::geometry::bvh::BvhNode;
+use crate::geometry::bvh::{BvhNode, NodeDisk};
 use crate::geometry::part::Part;
 use crate::math::Point;
 
@@ -26,8 +26,17 @@ pub(crate) trait Visitor {
     /// Children are visited nearer (smaller key) first; otherwise left first.
     const BEST_FIRST: bool;
 
+    /// Whether the walk keys nodes with [`Visitor::key_disk`] (their thick disk too).
+    const DISKS: bool = false;
+
     /// The node's key; `None`: it cannot hold an answer.
     fn key(&self, node: &BvhNode) -> Option<f64>;
+
+    /// The key from the node's box and its thick disk (for visitors with `DISKS`).
+    #[inline]
+    fn key_disk(&self, node: &BvhNode, _disk: &NodeDisk) -> Option<f64> {
+        self.key(node)
+    }
 
     /// Whether a node with `key` can still hold an answer (the bound only tightens, so a
     /// node pushed earlier is checked again when popped).
@@ -53,10 +62,18 @@ pub(crate) fn walk<V: Visitor, const N: usize>(
     v: &mut V,
 ) -> bool {
     let nodes = part.bvh().nodes();
+    let disks = part.disks();
+    let key_of = |v: &V, i: u32| {
+        if V::DISKS {
+            v.key_disk(&nodes[i as usize], &disks[i as usize])
+        } else {
+            v.key(&nodes[i as usize])
+        }
+    };
     let mut stack = [(0u32, 0.0f64); N];
     let mut sp = 0;
     for s in seeds {
-        if let Some(k) = v.key(&nodes[s as usize]).filter(|&k| v.open(k)) {
+        if let Some(k) = key_of(v, s).filter(|&k| v.open(k)) {
             stack[sp] = (s, k);
             sp += 1;
         }
@@ -86,7 +103,7 @@ pub(crate) fn walk<V: Visitor, const N: usize>(
             continue;
         }
         let (l, r) = (node.first, node.first + 1);
-        let (kl, kr) = (v.key(&nodes[l as usize]), v.key(&nodes[r as usize]));
+        let (kl, kr) = (key_of(v, l), key_of(v, r));
         let right_first = V::BEST_FIRST && matches!((kl, kr), (Some(a), Some(b)) if b < a);
         let (near, far) = if right_first {
             ((r, kr), (l, kl))
