@@ -503,6 +503,10 @@ impl Visitor for Sweep {
     #[inline]
     fn key_disk(&self, n: &BvhNode, disk: &NodeDisk) -> Option<f64> {
         let boxed = self.key(n)?;
+        if boxed > self.best_t {
+            // Pruned by the box already.
+            return Some(boxed);
+        }
         let disk = disk.sweep_entry(&self.start, &self.d, self.margin, self.best_t)?;
         Some(boxed.max(disk))
     }
