@@ -128,20 +128,33 @@ impl BvhNode {
         margin: f64,
         t_max: f64,
     ) -> Option<f64> {
+        let inv = motion.map(|d| 1.0 / d);
+        self.segment_entry_inv(start, motion, &inv, margin, t_max)
+    }
+
+    /// [`BvhNode::segment_entry`] with the motion's reciprocals `inv` (`1 / motion[i]`)
+    /// computed once by a caller that tests many boxes against one segment.
+    #[inline]
+    pub fn segment_entry_inv(
+        &self,
+        start: &Point,
+        motion: &[f64; 3],
+        inv: &[f64; 3],
+        margin: f64,
+        t_max: f64,
+    ) -> Option<f64> {
         let (mut t0, mut t1) = (0.0_f64, t_max);
         for i in 0..3 {
             let lo = f64::from(self.min[i]) - margin;
             let hi = f64::from(self.max[i]) + margin;
             let s = start[i];
-            let d = motion[i];
-            if d == 0.0 {
+            if motion[i] == 0.0 {
                 if s < lo || s > hi {
                     return None;
                 }
                 continue;
             }
-            let inv = 1.0 / d;
-            let (mut a, mut b) = ((lo - s) * inv, (hi - s) * inv);
+            let (mut a, mut b) = ((lo - s) * inv[i], (hi - s) * inv[i]);
             if a > b {
                 std::mem::swap(&mut a, &mut b);
             }
@@ -231,7 +244,7 @@ impl Bvh {
 mod build;
 mod disk;
 
-pub use disk::{node_disks, NodeDisk, NO_DISK};
+pub use disk::{node_disks, NodeDisk, EXACT_DISK_MAX, NO_DISK};
 
 #[cfg(test)]
 mod tests;

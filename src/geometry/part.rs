@@ -113,6 +113,20 @@ fn leaf_slice<'a>(
     }
 }
 
+/// The corners of the triangles at leaf positions `lo..hi` in the leaf-ordered copy
+/// (across both halves where the range spans the split).
+#[inline]
+fn leaf_range(
+    ordered: &[Vec<[Point; 3]>; 2],
+    split: usize,
+    lo: usize,
+    hi: usize,
+) -> impl Iterator<Item = &[Point; 3]> + Clone {
+    let first = &ordered[0][lo.min(split)..hi.min(split)];
+    let second = &ordered[1][lo.max(split) - split..hi.max(split) - split];
+    first.iter().chain(second)
+}
+
 /// Source of [`Part`] ids (0 is never used).
 static NEXT_PART_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
 
@@ -130,7 +144,7 @@ impl Part {
         let parallel = n >= PARALLEL_BUILD_MIN && two_cores();
         let disks = node_disks(
             bvh.nodes(),
-            |node| leaf_slice(&ordered, ordered_split, node).iter(),
+            |lo, hi| leaf_range(&ordered, ordered_split, lo, hi),
             parallel,
         );
         let aabb = mesh.aabb().unwrap_or(Aabb {

@@ -202,45 +202,38 @@ fn store(
     }
 }
 
-/// Most corners a leaf has.
-const LEAF_CORNERS: usize = 3 * super::MAX_LEAF_SIZE;
+/// A node of at most this many triangles gets its disk from its corners (exact) rather
+/// than from its children's disks (which overestimate the radius by up to a third).
+pub const EXACT_DISK_MAX: usize = 16;
 
-/// A leaf's disk from its triangles' corners, and its vector area, which orients it: the
+/// A node's disk from its triangles' corners, and its vector area, which orients it: the
 /// thickness and radius are the corners' greatest height and lateral distance.
-fn leaf_disk<'a>(
+fn corner_disk<'a>(
     node: &BvhNode,
-    tris: impl Iterator<Item = &'a [Point; 3]>,
+    tris: impl Iterator<Item = &'a [Point; 3]> + Clone,
 ) -> (NodeDisk, [f32; 3]) {
-    let mut corners = [[0.0f64; 3]; LEAF_CORNERS];
-    let mut k = 0;
     let mut area = [0.0; 3];
-    for t in tris.take(super::MAX_LEAF_SIZE) {
+    for t in tris.clone() {
         let cr = (t[1] - t[0]).cross(&(t[2] - t[0]));
         for i in 0..3 {
             area[i] += cr[i];
         }
-        for p in t {
-            corners[k] = [p.x, p.y, p.z];
-            k += 1;
-        }
     }
-    let corners = &corners[..k];
     let area32 = area.map(|a| a as f32);
     let Some(n) = unit_f32(&area) else {
         return (NO_DISK, area32);
     };
+    let corners = || tris.clone().flatten().map(|p| [p.x, p.y, p.z]);
     let c0 = box_centre(node);
     let rel = |p: &[f64; 3], c: &[f64; 3]| [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
-    let span = corners
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            let h = dot(&n, &rel(p, &c0));
-            (lo.min(h), hi.max(h))
-        });
+    let span = corners().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+        let h = dot(&n, &rel(&p, &c0));
+        (lo.min(h), hi.max(h))
+    });
     let disk = store(n, c0, span, |c| {
         let (mut tau, mut rho2) = (0.0f64, 0.0f64);
-        for p in corners {
-            let v = rel(p, c);
+        for p in corners() {
+            let v = rel(&p, c);
             let h = dot(&n, &v);
             let lat = sub_scaled(&v, h, &n);
             tau = tau.max(h.abs());
@@ -302,38 +295,48 @@ fn parent_disk(node: &BvhNode, kids: [(&NodeDisk, &[f32; 3]); 2]) -> (NodeDisk, 
     (disk, area32)
 }
 
-/// The disks of all `nodes` (parallel to them): leaves' from `leaf` (the corners of a
-/// leaf's triangles; on two threads where `parallel`), then interior nodes' from their
-/// children, bottom up (a child's index is always above its parent's).
+/// The disks of all `nodes` (parallel to them), given `tris(lo, hi)`: the corners of the
+/// triangles at leaf positions `lo..hi` (a subtree's are contiguous). Nodes of up to
+/// [`EXACT_DISK_MAX`] triangles get theirs from their corners (on two threads where
+/// `parallel`); the larger ones from their children, bottom up (a child's index is always
+/// above its parent's).
 pub fn node_disks<'a, I>(
     nodes: &[BvhNode],
-    leaf: impl Fn(&BvhNode) -> I + Sync,
+    tris: impl Fn(usize, usize) -> I + Sync,
     parallel: bool,
 ) -> Vec<NodeDisk>
 where
-    I: Iterator<Item = &'a [Point; 3]>,
+    I: Iterator<Item = &'a [Point; 3]> + Clone,
 {
+    // Each node's range of leaf positions, bottom up.
+    let mut ranges = vec![(0u32, 0u32); nodes.len()];
+    for (i, node) in nodes.iter().enumerate().rev() {
+        ranges[i] = if node.is_leaf() {
+            (node.first, node.first + node.count)
+        } else {
+            let l = node.first as usize;
+            debug_assert!(l > i);
+            (ranges[l].0, ranges[l + 1].1)
+        };
+    }
+    let small = |r: &(u32, u32)| (r.1 - r.0) as usize <= EXACT_DISK_MAX;
     let mut disks = vec![NO_DISK; nodes.len()];
     let mut areas = vec![[0.0f32; 3]; nodes.len()];
-    let leaves = |nodes: &[BvhNode], disks: &mut [NodeDisk], areas: &mut [[f32; 3]]| {
-        for ((node, d), a) in nodes.iter().zip(disks).zip(areas) {
-            if node.is_leaf() {
-                (*d, *a) = leaf_disk(node, leaf(node));
+    let exact = |from: usize, disks: &mut [NodeDisk], areas: &mut [[f32; 3]]| {
+        for (k, (d, a)) in disks.iter_mut().zip(areas).enumerate() {
+            let r = &ranges[from + k];
+            if small(r) {
+                (*d, *a) = corner_disk(&nodes[from + k], tris(r.0 as usize, r.1 as usize));
             }
         }
     };
     let half = nodes.len() / 2;
     let (d0, d1) = disks.split_at_mut(half);
     let (a0, a1) = areas.split_at_mut(half);
-    join(
-        parallel,
-        || leaves(&nodes[..half], d0, a0),
-        || leaves(&nodes[half..], d1, a1),
-    );
+    join(parallel, || exact(0, d0, a0), || exact(half, d1, a1));
     for (i, node) in nodes.iter().enumerate().rev() {
-        if !node.is_leaf() {
+        if !small(&ranges[i]) {
             let l = node.first as usize;
-            debug_assert!(l > i);
             let kids = [(&disks[l], &areas[l]), (&disks[l + 1], &areas[l + 1])];
             (disks[i], areas[i]) = parent_disk(node, kids);
         }

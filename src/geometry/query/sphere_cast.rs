@@ -444,6 +444,7 @@ impl Part {
             start: *start,
             motion: *motion,
             d: [motion.x, motion.y, motion.z],
+            inv: [1.0 / motion.x, 1.0 / motion.y, 1.0 / motion.z],
             radius,
             margin,
             margin2: margin * margin,
@@ -468,6 +469,8 @@ struct Sweep {
     start: Point,
     motion: Vector,
     d: [f64; 3],
+    /// `1 / d`, per axis.
+    inv: [f64; 3],
     radius: f64,
     margin: f64,
     margin2: f64,
@@ -486,7 +489,8 @@ impl Visitor for Sweep {
         if n.box_distance_squared(&self.seg_lo, &self.seg_hi) > self.margin2 {
             return None;
         }
-        let entry = n.segment_entry(&self.start, &self.d, self.margin, self.best_t)?;
+        let entry =
+            n.segment_entry_inv(&self.start, &self.d, &self.inv, self.margin, self.best_t)?;
         // Nothing in the box is touched before the centre comes within the margin of it:
         // a bound the grown box's slab test lacks (see `box_reach_time`). Near a
         // surface every box around the contact has entry 0 in the slab test; this orders

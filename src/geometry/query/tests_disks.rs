@@ -4,7 +4,7 @@
 
 use super::test_support::{bumpy_sphere, triangle_soup, Rng};
 use super::triangle::segment_triangle_distance_squared;
-use crate::geometry::bvh::NodeDisk;
+use crate::geometry::bvh::{NodeDisk, EXACT_DISK_MAX};
 use crate::geometry::part::Part;
 use crate::geometry::shapes::height_field;
 use crate::geometry::Mesh;
@@ -69,13 +69,24 @@ fn every_disk_holds_its_nodes_triangles() {
                 continue;
             }
             bounded += 1;
-            for p in node_corners(&part, i).iter().flatten() {
+            let tris = node_corners(&part, i);
+            let mut widest = 0.0f64;
+            for p in tris.iter().flatten() {
                 let (h, l) = frame(d, p);
                 assert!(
                     h.abs() <= f64::from(d.half_thickness),
                     "{name} node {i}: h {h}"
                 );
                 assert!(l <= f64::from(d.radius), "{name} node {i}: lateral {l}");
+                widest = widest.max(l);
+            }
+            // A small node's disk is its corners' own: no wider than rounding allows.
+            if tris.len() <= EXACT_DISK_MAX {
+                let r = f64::from(d.radius);
+                assert!(
+                    r <= widest * (1.0 + 1e-5) + 1e-5,
+                    "{name} node {i}: {r} > {widest}"
+                );
             }
         }
         // Only the soup's folded nodes go without a disk.
