@@ -204,7 +204,7 @@ fn store(
 
 /// A node of at most this many triangles gets its disk from its corners (exact) rather
 /// than from its children's disks (which overestimate the radius by up to a third).
-pub const EXACT_DISK_MAX: usize = 16;
+pub const EXACT_DISK_MAX: usize = 64;
 
 /// A node's disk from its triangles' corners, and its vector area, which orients it: the
 /// thickness and radius are the corners' greatest height and lateral distance.
