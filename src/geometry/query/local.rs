@@ -30,7 +30,7 @@ use super::sphere_cast::{
 };
 use super::traverse::{walk, Enter, Visitor};
 use super::triangle::closest_point_on_triangle;
-use crate::geometry::bvh::{BvhNode, TRAVERSAL_STACK};
+use crate::geometry::bvh::{BvhNode, NodeDisk, TRAVERSAL_STACK};
 use crate::geometry::part::Part;
 use crate::math::{Point, Vector};
 
@@ -215,8 +215,10 @@ impl Neighbourhood {
     }
 
     /// Collects the subtrees for the ball (`center`, `radius`): nodes within `radius`
-    /// whose box is no larger than `radius` across, or leaves. Returns false (and covers
-    /// nothing) if more than [`NEIGHBOURHOOD_CAPACITY`] are needed.
+    /// (by box and disk) whose box is no larger than half of `radius` across, or leaves:
+    /// smaller subtrees, more tightly around the ball, cost the queries fewer node keys.
+    /// Returns false (and covers nothing) if more than [`NEIGHBOURHOOD_CAPACITY`] are
+    /// needed.
     pub fn fill(&mut self, part: &Part, center: &Point, radius: f64) -> bool {
         self.radius = -1.0;
         self.len = 0;
@@ -697,7 +699,7 @@ impl Ball {
     }
 }
 
-/// [`Neighbourhood::fill`]'s walk: every leaf, or node no larger than the radius across,
+/// [`Neighbourhood::fill`]'s walk: every leaf, or node no larger than half the radius across,
 /// within the ball is taken as a seed; the walk ends when they do not fit.
 struct Subtrees<'a> {
     ball: Ball,
@@ -708,10 +710,22 @@ struct Subtrees<'a> {
 
 impl Visitor for Subtrees<'_> {
     const BEST_FIRST: bool = false;
+    const DISKS: bool = true;
 
     #[inline]
     fn key(&self, node: &BvhNode) -> Option<f64> {
         self.ball.key(node)
+    }
+
+    /// The farther of the box and the disk: a subtree whose surface passes beside the
+    /// ball is no seed (every later query would key it for nothing).
+    #[inline]
+    fn key_disk(&self, node: &BvhNode, disk: &NodeDisk) -> Option<f64> {
+        let boxed = node.distance_squared(&self.ball.center);
+        if boxed > self.ball.r2 {
+            return Some(boxed);
+        }
+        Some(boxed.max(disk.distance_squared_below(&self.ball.center)))
     }
 
     #[inline]
@@ -723,7 +737,7 @@ impl Visitor for Subtrees<'_> {
     fn enter(&mut self, index: u32, node: &BvhNode) -> Enter {
         let (lo, hi) = node.bounds();
         let size = (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
-        if !(node.is_leaf() || size <= self.radius) {
+        if !(node.is_leaf() || size <= 0.5 * self.radius) {
             return Enter::Open;
         }
         if self.len == NEIGHBOURHOOD_CAPACITY {
