@@ -506,13 +506,20 @@ impl Visitor for Sweep {
     /// the patches around its contact that its boxes cannot tell from the surface.
     #[inline]
     fn key_disk(&self, n: &BvhNode, disk: &NodeDisk) -> Option<f64> {
-        let boxed = self.key(n)?;
-        if boxed > self.best_t {
-            // Pruned by the box already.
-            return Some(boxed);
+        // `key`'s tests, the disk's before the dearer reach time: the same key.
+        if n.box_distance_squared(&self.seg_lo, &self.seg_hi) > self.margin2 {
+            return None;
         }
-        let disk = disk.sweep_entry(&self.start, &self.d, self.margin, self.best_t)?;
-        Some(boxed.max(disk))
+        let entry =
+            n.segment_entry_inv(&self.start, &self.d, &self.inv, self.margin, self.best_t)?;
+        let disk = if disk.is_bound() {
+            disk.sweep_entry(&self.start, &self.d, self.margin, self.best_t)?
+        } else {
+            0.0
+        };
+        let (lo, hi) = n.bounds();
+        let reach = box_reach_time(&lo, &hi, &self.start, &self.d, self.margin)?;
+        Some(entry.max(reach).max(disk))
     }
 
     #[inline]
