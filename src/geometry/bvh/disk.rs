@@ -87,6 +87,19 @@ impl NodeDisk {
         (a * a + b * b) * SHRINK
     }
 
+    /// The point key of a walk over box and disk: the squared distance from `p` to the
+    /// node's box, or, where that is within `limit` (the walk's bound), the farther of it
+    /// and [`NodeDisk::distance_squared_below`] — the disk is computed only for nodes the
+    /// box does not prune already.
+    #[inline]
+    pub fn point_key(&self, node: &BvhNode, p: &Point, limit: f64) -> f64 {
+        let boxed = node.distance_squared(p);
+        if boxed > limit {
+            return boxed;
+        }
+        boxed.max(self.distance_squared_below(p))
+    }
+
     /// For a ball of radius `margin` whose centre moves along `start + t·motion`,
     /// `t ∈ [0, t_max]`: `None` if it stays farther than `margin` from the disk all the
     /// way (it touches nothing the disk holds), else a lower bound on the first `t` at
@@ -100,65 +113,51 @@ impl NodeDisk {
         t_max: f64,
     ) -> Option<f64> {
         let (c, n) = self.frame();
-        let disk = (c, n, f64::from(self.radius), f64::from(self.half_thickness));
-        disk_sweep_entry(disk, start, motion, margin, t_max)
-    }
-}
-
-/// [`NodeDisk::sweep_entry`] for the thick disk `(centre, normal, radius, half
-/// thickness)` in f64; the normal of unit length to a few f32 ulps at worst (a
-/// triangle's plane and bounding circle are such a disk, of no thickness).
-#[inline]
-pub(crate) fn disk_sweep_entry(
-    (c, n, radius, half_thickness): ([f64; 3], [f64; 3], f64, f64),
-    start: &Point,
-    motion: &[f64; 3],
-    margin: f64,
-    t_max: f64,
-) -> Option<f64> {
-    let v = [start.x - c[0], start.y - c[1], start.z - c[2]];
-    let eps = ROUNDING * (0..3).map(|i| v[i].abs() + motion[i].abs()).sum::<f64>();
-    let tau = half_thickness + eps;
-    let h0 = dot(&n, &v);
-    let hm = dot(&n, motion);
-    // Where the path's height over the disk's plane is within reach.
-    let reach = tau + margin / SHRINK;
-    let (lo, hi) = if hm == 0.0 {
-        if h0.abs() > reach {
+        let (radius, half_thickness) = (f64::from(self.radius), f64::from(self.half_thickness));
+        let v = [start.x - c[0], start.y - c[1], start.z - c[2]];
+        let eps = ROUNDING * (0..3).map(|i| v[i].abs() + motion[i].abs()).sum::<f64>();
+        let tau = half_thickness + eps;
+        let h0 = dot(&n, &v);
+        let hm = dot(&n, motion);
+        // Where the path's height over the disk's plane is within reach.
+        let reach = tau + margin / SHRINK;
+        let (lo, hi) = if hm == 0.0 {
+            if h0.abs() > reach {
+                return None;
+            }
+            (0.0, t_max)
+        } else {
+            let (a, b) = ((-reach - h0) / hm, (reach - h0) / hm);
+            let (a, b) = if a <= b { (a, b) } else { (b, a) };
+            (a.max(0.0), (b * (1.0 + 1.0e-9)).min(t_max))
+        };
+        if lo > hi || lo.is_nan() {
             return None;
         }
-        (0.0, t_max)
-    } else {
-        let (a, b) = ((-reach - h0) / hm, (reach - h0) / hm);
-        let (a, b) = if a <= b { (a, b) } else { (b, a) };
-        (a.max(0.0), (b * (1.0 + 1.0e-9)).min(t_max))
-    };
-    if lo > hi || lo.is_nan() {
-        return None;
+        // On [lo, hi]: the least height and the least lateral distance, each a lower
+        // bound of its part of the distance, so together a bound on the least distance.
+        let (hl, hh) = (h0 + lo * hm, h0 + hi * hm);
+        let hmin = if (hl <= 0.0) != (hh <= 0.0) {
+            0.0
+        } else {
+            hl.abs().min(hh.abs())
+        };
+        let l0 = sub_scaled(&v, h0, &n);
+        let lm = sub_scaled(motion, hm, &n);
+        let mm = dot(&lm, &lm);
+        let t = if mm > 0.0 {
+            (-dot(&l0, &lm) / mm).clamp(lo, hi)
+        } else {
+            lo
+        };
+        let l = [l0[0] + t * lm[0], l0[1] + t * lm[1], l0[2] + t * lm[2]];
+        let a = (hmin - tau).max(0.0);
+        let b = (dot(&l, &l).sqrt() - radius - eps).max(0.0);
+        if (a * a + b * b) * SHRINK > margin * margin {
+            return None;
+        }
+        Some(lo * (1.0 - 1.0e-9))
     }
-    // On [lo, hi]: the least height and the least lateral distance, each a lower bound
-    // of its part of the distance, so together a bound on the least distance.
-    let (hl, hh) = (h0 + lo * hm, h0 + hi * hm);
-    let hmin = if (hl <= 0.0) != (hh <= 0.0) {
-        0.0
-    } else {
-        hl.abs().min(hh.abs())
-    };
-    let l0 = sub_scaled(&v, h0, &n);
-    let lm = sub_scaled(motion, hm, &n);
-    let mm = dot(&lm, &lm);
-    let t = if mm > 0.0 {
-        (-dot(&l0, &lm) / mm).clamp(lo, hi)
-    } else {
-        lo
-    };
-    let l = [l0[0] + t * lm[0], l0[1] + t * lm[1], l0[2] + t * lm[2]];
-    let a = (hmin - tau).max(0.0);
-    let b = (dot(&l, &l).sqrt() - radius - eps).max(0.0);
-    if (a * a + b * b) * SHRINK > margin * margin {
-        return None;
-    }
-    Some(lo * (1.0 - 1.0e-9))
 }
 
 /// The unit normal of a vector area, rounded to f32; `None` for a zero one.

@@ -124,12 +124,7 @@ impl Visitor for Nearest {
     /// rejects the boxes around the nearest point that the box's does not.
     #[inline]
     fn key_disk(&self, node: &BvhNode, disk: &NodeDisk) -> Option<f64> {
-        let boxed = node.distance_squared(&self.p);
-        if boxed > self.best_d2 {
-            // Pruned by the box already.
-            return Some(boxed);
-        }
-        Some(boxed.max(disk.distance_squared_below(&self.p)))
+        Some(disk.point_key(node, &self.p, self.best_d2))
     }
 
     #[inline]

@@ -721,11 +721,7 @@ impl Visitor for Subtrees<'_> {
     /// ball is no seed (every later query would key it for nothing).
     #[inline]
     fn key_disk(&self, node: &BvhNode, disk: &NodeDisk) -> Option<f64> {
-        let boxed = node.distance_squared(&self.ball.center);
-        if boxed > self.ball.r2 {
-            return Some(boxed);
-        }
-        Some(boxed.max(disk.distance_squared_below(&self.ball.center)))
+        Some(disk.point_key(node, &self.ball.center, self.ball.r2))
     }
 
     #[inline]

@@ -3,7 +3,7 @@
 use super::local::SEEDED_STACK;
 use super::traverse::{walk, Visitor};
 use super::triangle::{closest_point_on_triangle, inside_prism};
-use crate::geometry::bvh::{BvhNode, NodeDisk, TRAVERSAL_STACK};
+use crate::geometry::bvh::{BvhNode, NodeDisk, NO_DISK, TRAVERSAL_STACK};
 use crate::geometry::part::Part;
 use crate::math::{Point, Vector};
 
@@ -484,39 +484,37 @@ impl Visitor for Sweep {
     const BEST_FIRST: bool = true;
     const DISKS: bool = true;
 
+    /// The key without a disk (the walk keys this visitor by [`Visitor::key_disk`]).
     #[inline]
     fn key(&self, n: &BvhNode) -> Option<f64> {
-        if n.box_distance_squared(&self.seg_lo, &self.seg_hi) > self.margin2 {
-            return None;
-        }
-        let entry =
-            n.segment_entry_inv(&self.start, &self.d, &self.inv, self.margin, self.best_t)?;
-        // Nothing in the box is touched before the centre comes within the margin of it:
-        // a bound the grown box's slab test lacks (see `box_reach_time`). Near a
-        // surface every box around the contact has entry 0 in the slab test; this orders
-        // them by how soon the motion can reach them and prunes those it slides past or
-        // moves away from.
-        let (lo, hi) = n.bounds();
-        let reach = box_reach_time(&lo, &hi, &self.start, &self.d, self.margin)?;
-        Some(entry.max(reach))
+        self.key_disk(n, &NO_DISK)
     }
 
-    /// The box's key, and the time the path can first come within the margin of the
-    /// node's thick disk: a ball sliding over a fine surface passes beside the disks of
-    /// the patches around its contact that its boxes cannot tell from the surface.
+    /// The time the centre's path enters the node's grown box, the time it can first
+    /// reach anything in the box, and the time it can first come within the margin of
+    /// the node's thick disk (each `None`: never before the best hit), the latest of them.
     #[inline]
     fn key_disk(&self, n: &BvhNode, disk: &NodeDisk) -> Option<f64> {
-        // `key`'s tests, the disk's before the dearer reach time: the same key.
+        // Rounded pruning: a node farther than the margin from the motion's box is out
+        // of reach (the slab test alone keeps the grown box's corners).
         if n.box_distance_squared(&self.seg_lo, &self.seg_hi) > self.margin2 {
             return None;
         }
         let entry =
             n.segment_entry_inv(&self.start, &self.d, &self.inv, self.margin, self.best_t)?;
+        // A ball sliding over a fine surface passes beside the disks of the patches
+        // around its contact that its boxes cannot tell from the surface (tested before
+        // the dearer reach time).
         let disk = if disk.is_bound() {
             disk.sweep_entry(&self.start, &self.d, self.margin, self.best_t)?
         } else {
             0.0
         };
+        // Nothing in the box is touched before the centre comes within the margin of it:
+        // a bound the grown box's slab test lacks (see `box_reach_time`). Near a surface
+        // every box around the contact has entry 0 in the slab test; this orders them by
+        // how soon the motion can reach them and prunes those it slides past or moves
+        // away from.
         let (lo, hi) = n.bounds();
         let reach = box_reach_time(&lo, &hi, &self.start, &self.d, self.margin)?;
         Some(entry.max(reach).max(disk))
