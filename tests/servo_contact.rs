@@ -4,7 +4,7 @@
 mod common;
 
 use common::{brute_closest, sample, scene, Rng};
-use hvcmm::geometry::shapes::box_mesh;
+use hvcmm::geometry::shapes::{box_mesh, bumpy_sphere};
 use hvcmm::haptics::collision::Obstacle;
 use hvcmm::haptics::{Contact, HapticScene, Servo, ServoEvent, ServoOutput};
 use hvcmm::machine::Component;
@@ -249,4 +249,42 @@ fn table_stops_the_tip_and_counts_as_machine_contact() {
         Contact::Tip(t) => assert_eq!(t.on, Obstacle::Table),
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn a_hand_below_the_table_under_a_part_searches_the_part_only_up_to_the_table() {
+    // A ball of a part resting on the table (point contact at the bottom), the proxy on
+    // the table beside it, the stylus clear of it, the hand 3 mm below the table. Each tick's
+    // sweep towards the hand meets the table at once; the part is searched only up to
+    // there, in the servo's neighbourhood — a sweep of the whole motion (4 mm, more than
+    // the neighbourhood holds, and hitting nothing) went to the whole tree every tick.
+    let sc = scene(
+        bumpy_sphere(Point::new(0.0, 0.0, 10.0), 10.0, 0.0, 96, 64),
+        0.0,
+        0.0,
+    );
+    let r = sc.assembly.tip_radius();
+    let mut servo = Servo::new();
+    let start = Point::new(12.0, -3.0, -3.0);
+    drive(&mut servo, &sc, Point::new(12.0, -3.0, 30.0), start, 50.0);
+    let before = servo.near_stats();
+    let n = 1000;
+    for k in 1..=n {
+        let hip = start + Vector::y() * (6.0 * k as f64 / n as f64);
+        let out = servo.tick(&sc, &sample(k as f64 / 1000.0, hip, Vector::y() * 6.0, 0));
+        assert!((out.proxy.z - r).abs() < 1e-5, "tick {k}: {}", out.proxy);
+        assert!(
+            (out.proxy.xy() - hip.xy()).norm() < 1e-9,
+            "tick {k}: {}",
+            out.proxy
+        );
+        assert!(
+            matches!(out.contact, Contact::Tip(t) if t.on == Obstacle::Table),
+            "{:?}",
+            out.contact
+        );
+    }
+    let after = servo.near_stats();
+    assert_eq!(after.ensures - before.ensures, n as u64);
+    assert_eq!(after.tree, before.tree, "{before:?} -> {after:?}");
 }

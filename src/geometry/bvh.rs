@@ -132,10 +132,9 @@ impl BvhNode {
         self.segment_entry_inv(start, motion, &inv, margin, t_max)
     }
 
-    /// [`BvhNode::segment_entry`] with the motion's reciprocals `inv` (`1 / motion[i]`)
-    /// computed once by a caller that tests many boxes against one segment.
+    /// [`BvhNode::segment_entry`] with the motion's reciprocals `inv` (`1 / motion[i]`).
     #[inline]
-    pub fn segment_entry_inv(
+    fn segment_entry_inv(
         &self,
         start: &Point,
         motion: &[f64; 3],

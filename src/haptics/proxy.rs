@@ -189,10 +189,14 @@ fn first_hit(
 ) -> Option<(f64, Vector, Option<u32>)> {
     let pos_part = scene.part_pose_inv * pos;
     let motion_part = scene.part_pose_inv * motion;
-    let part_hit = near
-        .cast_sphere_hinted(&scene.part, &pos_part, &motion_part, radius, hint)
-        .map(|h| (h.t, scene.part_pose * h.normal, Some(h.triangle)));
+    // The table first: the part matters only up to where the ball meets the table (a
+    // tie goes to the part). A proxy resting on the table while the hand pushes below
+    // it so searches the part along a stretch of zero length, not the whole motion.
     let table_hit = table_sweep(scene.table_top_z, pos, motion, radius).map(|(t, n)| (t, n, None));
+    let t_part = table_hit.map_or(1.0, |h| h.0);
+    let part_hit = near
+        .cast_sphere_until(&scene.part, &pos_part, &motion_part, radius, hint, t_part)
+        .map(|h| (h.t, scene.part_pose * h.normal, Some(h.triangle)));
     match (part_hit, table_hit) {
         (Some(a), Some(b)) => Some(if b.0 < a.0 { b } else { a }),
         (a, b) => a.or(b),

@@ -121,6 +121,13 @@ impl NodeDisk {
         let hm = dot(&n, motion);
         // Where the path's height over the disk's plane is within reach.
         let reach = tau + margin / SHRINK;
+        // The height at the end of the stretch: a path above (or below) the reach at
+        // both ends stays there (with room for the rounding of `h1`), no division.
+        let h1 = h0 + t_max * hm;
+        let room = reach + 1.0e-9 * (h0.abs() + h1.abs() + reach);
+        if h0.min(h1) > room || h0.max(h1) < -room {
+            return None;
+        }
         let (lo, hi) = if hm == 0.0 {
             if h0.abs() > reach {
                 return None;

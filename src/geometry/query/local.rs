@@ -411,8 +411,28 @@ impl Neighbourhood {
         radius: f64,
         hint: Option<u32>,
     ) -> Option<SphereHit> {
+        self.cast_sphere_until(part, start, motion, radius, hint, 1.0)
+    }
+
+    /// [`Neighbourhood::cast_sphere_hinted`] for a hit up to `t_max` only (≤ 1; e.g. up
+    /// to where the ball meets something else, the table): the same hit where that one
+    /// is at `t ≤ t_max`, else `None`. The neighbourhood need cover only that part of
+    /// the motion, so a long motion stopped early is answered from it.
+    pub fn cast_sphere_until(
+        &mut self,
+        part: &Part,
+        start: &Point,
+        motion: &Vector,
+        radius: f64,
+        hint: Option<u32>,
+        t_max: f64,
+    ) -> Option<SphereHit> {
+        if !super::non_negative(t_max) {
+            return None;
+        }
+        let t_max = t_max.min(1.0);
         let touch = radius + 2.0 * CONTACT_SLACK;
-        let reach = motion.norm() + touch;
+        let reach = motion.norm() * t_max + touch;
         if !self.covers(part, start, reach) {
             // The part of the sweep that stays inside the ball: a hit there, among the
             // cached triangles, is the first hit of the whole sweep (no other triangle
@@ -427,7 +447,7 @@ impl Neighbourhood {
                         return Some(h);
                     }
                 } else if let Some(h) = part
-                    .cast_sphere_from(start, motion, radius, &self.seeds[..self.len], hint)
+                    .cast_sphere_from(start, motion, radius, &self.seeds[..self.len], hint, t_max)
                     .filter(|h| h.t <= t_cover)
                 {
                     // The subtrees hold every triangle the sweep meets up to t_cover.
@@ -437,13 +457,13 @@ impl Neighbourhood {
             }
             self.stats.tree += 1;
             self.stats.tree_long += u64::from(reach > self.radius);
-            part.cast_sphere_hinted(start, motion, radius, hint)
+            part.cast_sphere_from(start, motion, radius, &[0], hint, t_max)
         } else if self.has_tris {
             self.stats.scanned += 1;
-            self.scan_cast_sphere(start, motion, radius, hint, 1.0)
+            self.scan_cast_sphere(start, motion, radius, hint, t_max)
         } else {
             self.stats.subtrees += 1;
-            part.cast_sphere_from(start, motion, radius, &self.seeds[..self.len], hint)
+            part.cast_sphere_from(start, motion, radius, &self.seeds[..self.len], hint, t_max)
         }
     }
 

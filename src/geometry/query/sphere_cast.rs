@@ -396,7 +396,7 @@ impl Part {
     /// A zero-length or non-finite motion, or a negative radius, returns `None`. Ties go
     /// to the lowest triangle index. Allocation-free.
     pub fn cast_sphere(&self, start: &Point, motion: &Vector, radius: f64) -> Option<SphereHit> {
-        self.cast_sphere_from(start, motion, radius, &[0], None)
+        self.cast_sphere_from(start, motion, radius, &[0], None, 1.0)
     }
 
     /// [`Part::cast_sphere`] that tries triangle `hint` (one the ball is likely to hit
@@ -409,13 +409,15 @@ impl Part {
         radius: f64,
         hint: Option<u32>,
     ) -> Option<SphereHit> {
-        self.cast_sphere_from(start, motion, radius, &[0], hint)
+        self.cast_sphere_from(start, motion, radius, &[0], hint, 1.0)
     }
 
-    /// The cast over the given subtrees (`&[0]`: the whole tree), trying `hint` first;
-    /// see [`super::local::Neighbourhood`] for when a few subtrees hold every candidate.
-    /// `hint` may be any triangle: a hit on it is a real hit, and the subtrees are then
-    /// searched for anything earlier (or tied with a lower index).
+    /// The cast over the given subtrees (`&[0]`: the whole tree), trying `hint` first,
+    /// for a hit up to `t_max` (≤ 1: the part of the motion that matters, e.g. up to
+    /// where the ball meets the table); see [`super::local::Neighbourhood`] for when a
+    /// few subtrees hold every candidate. `hint` may be any triangle: a hit on it is a
+    /// real hit, and the subtrees are then searched for anything earlier (or tied with a
+    /// lower index). A hit found has the same `t` whatever `t_max` above it.
     pub(crate) fn cast_sphere_from(
         &self,
         start: &Point,
@@ -423,12 +425,13 @@ impl Part {
         radius: f64,
         seeds: &[u32],
         hint: Option<u32>,
+        t_max: f64,
     ) -> Option<SphereHit> {
         let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
         if !super::non_negative(radius) || !finite(&start.coords) || !finite(motion) {
             return None;
         }
-        if motion.norm_squared() == 0.0 {
+        if motion.norm_squared() == 0.0 || !super::non_negative(t_max) {
             return None;
         }
         self.bvh().nodes().first()?;
@@ -439,18 +442,17 @@ impl Part {
         let margin = radius + CONTACT_SLACK + 1e-12 * scale + f64::MIN_POSITIVE;
         // Rounded pruning too: a node farther than the margin from the motion's box is out
         // of reach (the slab test alone keeps the grown box's corners).
-        let end = start + motion;
+        let end = start + motion * t_max;
         let mut v = Sweep {
             start: *start,
             motion: *motion,
             d: [motion.x, motion.y, motion.z],
-            inv: [1.0 / motion.x, 1.0 / motion.y, 1.0 / motion.z],
             radius,
             margin,
             margin2: margin * margin,
             seg_lo: [start.x.min(end.x), start.y.min(end.y), start.z.min(end.z)],
             seg_hi: [start.x.max(end.x), start.y.max(end.y), start.z.max(end.z)],
-            best_t: 1.0,
+            best_t: t_max,
             best: None,
         };
         if let Some(h) = hint.filter(|&h| (h as usize) < self.triangle_count()) {
@@ -469,8 +471,6 @@ struct Sweep {
     start: Point,
     motion: Vector,
     d: [f64; 3],
-    /// `1 / d`, per axis.
-    inv: [f64; 3],
     radius: f64,
     margin: f64,
     margin2: f64,
@@ -490,18 +490,18 @@ impl Visitor for Sweep {
         self.key_disk(n, &NO_DISK)
     }
 
-    /// The time the centre's path enters the node's grown box, the time it can first
-    /// reach anything in the box, and the time it can first come within the margin of
-    /// the node's thick disk (each `None`: never before the best hit), the latest of them.
+    /// The time the centre's path can first reach anything in the node's box, and the
+    /// time it can first come within the margin of the node's thick disk (each `None`:
+    /// never before the best hit), the later of them. (The grown box's slab entry is not
+    /// taken: past the test of the motion's box below it pruned no node on the dense
+    /// parts, and the reach time orders the nodes it keeps.)
     #[inline]
     fn key_disk(&self, n: &BvhNode, disk: &NodeDisk) -> Option<f64> {
         // Rounded pruning: a node farther than the margin from the motion's box is out
-        // of reach (the slab test alone keeps the grown box's corners).
+        // of reach.
         if n.box_distance_squared(&self.seg_lo, &self.seg_hi) > self.margin2 {
             return None;
         }
-        let entry =
-            n.segment_entry_inv(&self.start, &self.d, &self.inv, self.margin, self.best_t)?;
         // A ball sliding over a fine surface passes beside the disks of the patches
         // around its contact that its boxes cannot tell from the surface (tested before
         // the dearer reach time).
@@ -510,14 +510,13 @@ impl Visitor for Sweep {
         } else {
             0.0
         };
-        // Nothing in the box is touched before the centre comes within the margin of it:
-        // a bound the grown box's slab test lacks (see `box_reach_time`). Near a surface
-        // every box around the contact has entry 0 in the slab test; this orders them by
-        // how soon the motion can reach them and prunes those it slides past or moves
-        // away from.
+        // Nothing in the box is touched before the centre comes within the margin of it
+        // (see `box_reach_time`). Near a surface every box around the contact would
+        // have entry 0 in a slab test; this orders them by how soon the motion can reach
+        // them and prunes those it slides past or moves away from.
         let (lo, hi) = n.bounds();
         let reach = box_reach_time(&lo, &hi, &self.start, &self.d, self.margin)?;
-        Some(entry.max(reach).max(disk))
+        Some(reach.max(disk))
     }
 
     #[inline]

@@ -285,3 +285,63 @@ fn sweeps_that_leave_the_neighbourhood_match_brute_force() {
     assert!(left > 500, "{left}");
     assert!(answered_inside > 50, "{answered_inside}");
 }
+
+#[test]
+fn sweeps_bounded_early_match_brute_force_up_to_the_bound() {
+    use super::local::Neighbourhood;
+    // Each sweep is cut at `t_max` (as the proxy cuts the part's sweep where the ball
+    // meets the table): the hit is the brute-force one where that is at t ≤ t_max, else
+    // none — from the tree, from the neighbourhood's triangles and from its subtrees.
+    let (mut hits, mut cut, mut from_near, mut subtree_only) = (0, 0, 0, 0);
+    let mut all = meshes();
+    // Cells of 0.4 mm: too many triangles near the ball for the scan.
+    let fine = grid_box(Point::new(-6.0, -4.0, -1.0), Point::new(6.0, 4.0, 1.5), 30);
+    all.push(("fine_grid_box", fine));
+    for (name, mesh) in all {
+        let part = Part::new(mesh);
+        let mut rng = Rng::new(23);
+        // A scanning neighbourhood (few triangles, small radii) and one too large for
+        // the scan (its subtrees only, mostly).
+        let mut near = Neighbourhood::new();
+        let mut subtrees = Neighbourhood::new();
+        for i in 0..600 {
+            let t = part
+                .mesh()
+                .triangle(rng.next_u64() as usize % part.triangle_count());
+            let c = Point::from((t[0].coords + t[1].coords + t[2].coords) / 3.0);
+            let p = c + rng.direction() * rng.range(0.45, 0.7);
+            let r = 0.5;
+            let d = rng.direction() * rng.range(0.05, 4.0);
+            let t_max = [0.0, 1e-9, 0.02, 0.1, 0.3, 0.7, 1.0][i % 7];
+            let want = brute_cast(&part, &p, &d, r);
+            let want_cut = want.filter(|w| w.t <= t_max);
+            hits += usize::from(want.is_some());
+            cut += usize::from(want.is_some() && want_cut.is_none());
+            near.ensure(&part, &p, r + 0.05, &[r + 0.8, r + 0.4, r + 0.2]);
+            subtrees.fill(&part, &p, r + 2.5);
+            subtree_only += usize::from(!subtrees.has_triangles());
+            let before = near.stats().tree + subtrees.stats().tree;
+            let got = [
+                part.cast_sphere_from(&p, &d, r, &[0], None, t_max),
+                near.cast_sphere_until(&part, &p, &d, r, None, t_max),
+                subtrees.cast_sphere_until(&part, &p, &d, r, None, t_max),
+            ];
+            let after = near.stats().tree + subtrees.stats().tree;
+            from_near += usize::from(after == before && d.norm() > 1.0);
+            for (k, g) in got.iter().enumerate() {
+                match (g, &want_cut) {
+                    (None, None) => {}
+                    (Some(g), Some(w)) => {
+                        assert_eq!((g.triangle, g.t), (w.triangle, w.t), "{name} {k} {p} {d}");
+                        assert_eq!((g.point, g.normal), (w.point, w.normal), "{name} {k}");
+                    }
+                    (g, w) => panic!("{name} {k} {p} {d} {t_max}: {g:?} vs {w:?}"),
+                }
+            }
+        }
+    }
+    // Some hits lie beyond the cut, and long sweeps cut short stay in the neighbourhoods.
+    assert!(hits > 300 && cut > 50, "{hits} {cut}");
+    assert!(from_near > 100, "{from_near}");
+    assert!(subtree_only > 300, "{subtree_only}");
+}

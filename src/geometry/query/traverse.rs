@@ -79,10 +79,18 @@ pub(crate) fn walk<V: Visitor, const N: usize>(
         }
     }
     if V::BEST_FIRST && sp > 1 {
-        // Nearest seed on top (the rest keep their order): the first answer comes from
-        // the subtree most likely to hold it, and bounds the others.
-        let near = (0..sp).fold(0, |b, i| if stack[i].1 < stack[b].1 { i } else { b });
-        stack.swap(near, sp - 1);
+        // The seeds by key, nearest on top: the first answer comes from the subtree most
+        // likely to hold it, and bounds the others, which are then taken nearest first
+        // (an insertion sort: a few dozen seeds at most, nearly sorted after a refill).
+        for i in 1..sp {
+            let e = stack[i];
+            let mut j = i;
+            while j > 0 && stack[j - 1].1 < e.1 {
+                stack[j] = stack[j - 1];
+                j -= 1;
+            }
+            stack[j] = e;
+        }
     }
     while sp > 0 {
         sp -= 1;
