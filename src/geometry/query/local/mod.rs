@@ -23,16 +23,25 @@
 //! lower bounds of [`TriangleBounds`] first: only the few that those cannot exclude reach
 //! the exact per-triangle code.
 
+//!
+//! Here: the cache, its refills and the queries' choice of scan, subtrees or tree;
+//! `radii` (the radii tried, from the part's density), `scan` (the linear scans over the
+//! cached triangles), `walks` (the tree walks that fill it).
+
+mod radii;
+mod scan;
+mod walks;
+
+pub use radii::{near_radii, NearRadii, RADII};
+
 use super::closest_point::ClosestPoint;
-use super::scan_bounds::{Sweep, TriangleBounds};
-use super::sphere_cast::{
-    cast_sphere_prepared, triangle_box, PreparedTriangle, SphereHit, CONTACT_SLACK,
-};
-use super::traverse::{walk, Enter, Visitor};
-use super::triangle::closest_point_on_triangle;
-use crate::geometry::bvh::{BvhNode, NodeDisk, TRAVERSAL_STACK};
+use super::scan_bounds::TriangleBounds;
+use super::sphere_cast::{triangle_box, PreparedTriangle, SphereHit, CONTACT_SLACK};
+use super::traverse::walk;
+use crate::geometry::bvh::TRAVERSAL_STACK;
 use crate::geometry::part::Part;
 use crate::math::{Point, Vector};
+use walks::{Ball, Leaves, Subtrees};
 
 /// Most subtrees a neighbourhood lists.
 pub const NEIGHBOURHOOD_CAPACITY: usize = 128;
@@ -85,72 +94,6 @@ impl NearStats {
             tree_long: self.tree_long + o.tree_long,
         }
     }
-}
-
-/// Extras over the height above the surface the radii of [`near_radii`] are chosen from,
-/// largest first, mm.
-/// (None with less room: a ball that barely covers the tip's travel
-/// would refill every tick, and [`Neighbourhood::ensure`] keeps to the smaller radii
-/// once one was kept.)
-const EXTRAS: [f64; 5] = [2.0, 1.0, 0.5, 0.25, 0.15];
-/// Extras of [`near_radii`]'s radii for the subtrees alone (no ball holds few enough
-/// triangles for the scan), mm.
-const SUBTREE_EXTRAS: [f64; 3] = [1.0, 0.5, 0.25];
-/// Most radii [`near_radii`] gives.
-pub const RADII: usize = 4;
-/// Cached triangles per triangle of the ball's cap at which a radius is not even tried:
-/// [`Neighbourhood::ensure`] counts what actually fits, so this only drops radii that
-/// cannot (the leaves within the ball reach past it, a curved or folded surface puts more
-/// of itself within it: the count is rarely below the cap's).
-const OVERSHOOT: f64 = 1.0;
-
-/// The radii a [`Neighbourhood`] tries, chosen for the part's density (see [`near_radii`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NearRadii {
-    radii: [f64; RADII],
-    len: usize,
-    /// Whether any of them is expected to hold few enough triangles for the scan.
-    pub scan: bool,
-}
-
-impl NearRadii {
-    /// The radii, largest first.
-    pub fn as_slice(&self) -> &[f64] {
-        &self.radii[..self.len]
-    }
-}
-
-/// The radii for a neighbourhood of a point about `height` mm off the surface (the tip
-/// proxy: the tip radius) that must cover `reach` (mm), on a part with `density`
-/// triangles per mm² ([`Part::density`]): `height` plus each extra whose ball is expected
-/// to hold at most [`TRIANGLE_CAPACITY`] triangles — `π·(R² − height²)·density`, the cap
-/// a plane at `height` cuts from the ball, times [`OVERSHOOT`] — the largest [`RADII`] of
-/// them ([`Neighbourhood::ensure`] skips those below its reach). Where none is, the
-/// radii of [`SUBTREE_EXTRAS`], at least `reach` (the subtrees alone: the neighbourhood
-/// then skips the triangle scan). So the neighbourhood's reach
-/// shrinks as the mesh gets finer, down to what its capacity holds.
-pub fn near_radii(density: f64, height: f64, reach: f64) -> NearRadii {
-    let mut out = NearRadii {
-        radii: [0.0; RADII],
-        len: 0,
-        scan: true,
-    };
-    let expected = |r: f64| std::f64::consts::PI * (r * r - height * height).max(0.0) * density;
-    for e in EXTRAS {
-        let r = height + e;
-        if expected(r) * OVERSHOOT <= TRIANGLE_CAPACITY as f64 && out.len < RADII {
-            out.radii[out.len] = r;
-            out.len += 1;
-        }
-    }
-    if out.len == 0 {
-        out.scan = false;
-        for e in SUBTREE_EXTRAS {
-            out.radii[out.len] = (height + e).max(reach);
-            out.len += 1;
-        }
-    }
-    out
 }
 
 /// A cached neighbourhood of a part (see the module docs). `Copy`, fixed size, no heap.
@@ -467,135 +410,6 @@ impl Neighbourhood {
         }
     }
 
-    /// Whether a scan of `reach` (mm from its point or start) takes the branch-free pass
-    /// over all cached triangles: many of them, most within its reach.
-    #[inline]
-    pub(crate) fn wide_scan(&self, reach: f64) -> bool {
-        self.n_tris >= WIDE_SCAN && 2.0 * reach >= self.radius
-    }
-
-    /// Whether cached triangle `k`'s box meets the box `sb` (`[lo, hi]` per axis).
-    #[inline]
-    fn box_meets(&self, k: usize, sb: &[[f64; 3]; 2]) -> bool {
-        let tb = &self.tri_boxes[k];
-        !(tb[1][0] < sb[0][0]
-            || tb[0][0] > sb[1][0]
-            || tb[1][1] < sb[0][1]
-            || tb[0][1] > sb[1][1]
-            || tb[1][2] < sb[0][2]
-            || tb[0][2] > sb[1][2])
-    }
-
-    /// Slot of triangle `hint` among the cached ones.
-    #[inline]
-    fn slot_of(&self, hint: Option<u32>) -> Option<usize> {
-        let h = hint?;
-        self.tri_ids[..self.n_tris].iter().position(|&t| t == h)
-    }
-
-    /// The cast over the cached triangles (covering the cast up to `t_max` of its
-    /// motion), its first hit at `t <= t_max`: the rules and the tie break of
-    /// [`Part::cast_sphere`]. The hint's triangle goes first; the others only
-    /// where [`TriangleBounds::may_touch`] (up to the best hit so far) keeps them.
-    fn scan_cast_sphere(
-        &self,
-        start: &Point,
-        motion: &Vector,
-        radius: f64,
-        hint: Option<u32>,
-        t_max: f64,
-    ) -> Option<SphereHit> {
-        let finite = |v: &Vector| v.iter().all(|c| c.is_finite());
-        if !super::non_negative(radius)
-            || !finite(&start.coords)
-            || !finite(motion)
-            || motion.norm_squared() == 0.0
-        {
-            return None;
-        }
-        let touch = radius + CONTACT_SLACK;
-        let sweep_box = |t_max: f64| {
-            // As in `sphere_cast::swept_box_overlaps`.
-            let end = start + motion * t_max;
-            let mut b = [[0.0; 3]; 2];
-            for i in 0..3 {
-                b[0][i] = start[i].min(end[i]) - touch;
-                b[1][i] = start[i].max(end[i]) + touch;
-            }
-            b
-        };
-        let mut best: Option<SphereHit> = None;
-        let mut best_t = t_max;
-        let mut sb = sweep_box(best_t);
-        let try_slot = |k: usize, best: &mut Option<SphereHit>, best_t: &mut f64| {
-            let Some(h) = cast_sphere_prepared(start, motion, radius, &self.tri_prep[k], *best_t)
-            else {
-                return;
-            };
-            let tri = self.tri_ids[k];
-            let better = match best {
-                None => true,
-                Some(b) => h.t < b.t || (h.t == b.t && tri < b.triangle),
-            };
-            if better {
-                *best_t = h.t;
-                *best = Some(SphereHit {
-                    t: h.t,
-                    triangle: tri,
-                    point: h.point,
-                    normal: h.normal,
-                });
-            }
-        };
-        let hint_slot = self.slot_of(hint);
-        if let Some(k) = hint_slot.filter(|&k| self.box_meets(k, &sb)) {
-            try_slot(k, &mut best, &mut best_t);
-            sb = sweep_box(best_t);
-        }
-        if self.wide_scan(radius + motion.norm()) {
-            // Up to the hint's hit, the branch-free bounds exclude most of the rest at once.
-            let mut margin = [0.0; TRIANGLE_CAPACITY];
-            self.tri_bounds
-                .sweep_margins(self.n_tris, start, motion, best_t, radius, &mut margin);
-            for (k, &m) in margin[..self.n_tris].iter().enumerate() {
-                if m > 0.0 || Some(k) == hint_slot || !self.box_meets(k, &sb) {
-                    continue;
-                }
-                let before = best_t;
-                try_slot(k, &mut best, &mut best_t);
-                if best_t != before {
-                    sb = sweep_box(best_t);
-                }
-            }
-            return best;
-        }
-        // Few triangles: the box test first, the bounds of the sweep up to the best hit so
-        // far (made when first needed) only for those it keeps.
-        let mut bounds: Option<(f64, Sweep)> = None;
-        for k in 0..self.n_tris {
-            if Some(k) == hint_slot || !self.box_meets(k, &sb) {
-                continue;
-            }
-            let b = match bounds {
-                Some((t, b)) if t == best_t => b,
-                _ => {
-                    let b = self.tri_bounds.sweep(start, motion, best_t, radius);
-                    bounds = Some((best_t, b));
-                    b
-                }
-            };
-            if !self.tri_bounds.may_touch(k, &b) {
-                continue;
-            }
-            let before = best_t;
-            try_slot(k, &mut best, &mut best_t);
-            if best_t != before {
-                sb = sweep_box(best_t);
-            }
-        }
-        best
-    }
-
     /// [`Part::closest_point`] within a finite `max_distance`, searching only this
     /// neighbourhood when it covers that ball (the whole tree otherwise). Same answer.
     pub fn closest_point(
@@ -616,188 +430,5 @@ impl Neighbourhood {
             self.stats.subtrees += 1;
             part.closest_point_from(p, max_distance, hint, &self.seeds[..self.len])
         }
-    }
-
-    /// The closest point over the cached triangles (covering the ball): the rules and the
-    /// tie break of [`Part::closest_point`]. The hint's triangle goes first, then every
-    /// other whose [`TriangleBounds::point_bounds`] is not already farther than the best
-    /// so far (with room for rounding), so the winner is the brute-force one.
-    fn scan_closest_point(
-        &self,
-        p: &Point,
-        max_distance: f64,
-        hint: Option<u32>,
-    ) -> Option<ClosestPoint> {
-        if !super::non_negative(max_distance) || !p.coords.iter().all(|c| c.is_finite()) {
-            return None;
-        }
-        let mut best_d2 = max_distance * max_distance;
-        let mut best: Option<ClosestPoint> = None;
-        let try_slot = |k: usize, best: &mut Option<ClosestPoint>, best_d2: &mut f64| {
-            let (q, feature) = closest_point_on_triangle(p, &self.tri_prep[k].corners);
-            let d2 = (p - q).norm_squared();
-            let tri = self.tri_ids[k];
-            let better = match best {
-                None => d2 <= *best_d2,
-                Some(b) => d2 < *best_d2 || (d2 == *best_d2 && tri < b.triangle),
-            };
-            if better {
-                *best_d2 = d2;
-                *best = Some(ClosestPoint {
-                    triangle: tri,
-                    point: q,
-                    distance: d2.sqrt(),
-                    feature,
-                });
-            }
-        };
-        let hint_slot = self.slot_of(hint);
-        if let Some(k) = hint_slot {
-            try_slot(k, &mut best, &mut best_d2);
-        }
-        let eps = self.tri_bounds.slack_at(p);
-        // A bound beyond the best distance plus the slack excludes the triangle.
-        let limit = |d2: f64| {
-            let d = d2.sqrt() + eps;
-            d * d
-        };
-        let mut skip_beyond = limit(best_d2);
-        if self.wide_scan(max_distance) {
-            let mut lower = [0.0; TRIANGLE_CAPACITY];
-            self.tri_bounds.point_bounds(self.n_tris, p, &mut lower);
-            for (k, &lb) in lower[..self.n_tris].iter().enumerate() {
-                if lb > skip_beyond || Some(k) == hint_slot {
-                    continue;
-                }
-                let before = best_d2;
-                try_slot(k, &mut best, &mut best_d2);
-                if best_d2 != before {
-                    skip_beyond = limit(best_d2);
-                }
-            }
-            return best;
-        }
-        for k in 0..self.n_tris {
-            if Some(k) == hint_slot {
-                continue;
-            }
-            let tb = &self.tri_boxes[k];
-            let mut box_d2 = 0.0;
-            for i in 0..3 {
-                let e = (tb[0][i] - p[i]).max(p[i] - tb[1][i]).max(0.0);
-                box_d2 += e * e;
-            }
-            if box_d2 > best_d2 * (1.0 + 1e-9) || self.tri_bounds.point_bound(k, p) > skip_beyond {
-                continue;
-            }
-            let before = best_d2;
-            try_slot(k, &mut best, &mut best_d2);
-            if best_d2 != before {
-                skip_beyond = limit(best_d2);
-            }
-        }
-        best
-    }
-}
-
-/// Nodes within a ball: the key is the squared distance from its centre to a node's box.
-#[derive(Clone, Copy)]
-struct Ball {
-    center: Point,
-    r2: f64,
-}
-
-impl Ball {
-    #[inline]
-    fn key(&self, node: &BvhNode) -> Option<f64> {
-        Some(node.distance_squared(&self.center))
-    }
-
-    #[inline]
-    fn open(&self, key: f64) -> bool {
-        key <= self.r2
-    }
-}
-
-/// [`Neighbourhood::fill`]'s walk: every leaf, or node no larger than half the radius across,
-/// within the ball is taken as a seed; the walk ends when they do not fit.
-struct Subtrees<'a> {
-    ball: Ball,
-    radius: f64,
-    seeds: &'a mut [u32; NEIGHBOURHOOD_CAPACITY],
-    len: usize,
-}
-
-impl Visitor for Subtrees<'_> {
-    const BEST_FIRST: bool = false;
-    const DISKS: bool = true;
-
-    #[inline]
-    fn key(&self, node: &BvhNode) -> Option<f64> {
-        self.ball.key(node)
-    }
-
-    /// The farther of the box and the disk: a subtree whose surface passes beside the
-    /// ball is no seed (every later query would key it for nothing).
-    #[inline]
-    fn key_disk(&self, node: &BvhNode, disk: &NodeDisk) -> Option<f64> {
-        Some(disk.point_key(node, &self.ball.center, self.ball.r2))
-    }
-
-    #[inline]
-    fn open(&self, key: f64) -> bool {
-        self.ball.open(key)
-    }
-
-    #[inline]
-    fn enter(&mut self, index: u32, node: &BvhNode) -> Enter {
-        let (lo, hi) = node.bounds();
-        let size = (0..3).map(|i| hi[i] - lo[i]).fold(0.0, f64::max);
-        if !(node.is_leaf() || size <= 0.5 * self.radius) {
-            return Enter::Open;
-        }
-        if self.len == NEIGHBOURHOOD_CAPACITY {
-            return Enter::Abort;
-        }
-        self.seeds[self.len] = index;
-        self.len += 1;
-        Enter::Taken
-    }
-}
-
-/// [`Neighbourhood::collect_triangles`]' walk: the leaves within the ball, counted; the
-/// walk ends when their triangles do not fit.
-struct Leaves {
-    ball: Ball,
-    leaves: [u32; TRIANGLE_CAPACITY],
-    n_leaves: usize,
-    n: usize,
-}
-
-impl Visitor for Leaves {
-    const BEST_FIRST: bool = false;
-
-    #[inline]
-    fn key(&self, node: &BvhNode) -> Option<f64> {
-        self.ball.key(node)
-    }
-
-    #[inline]
-    fn open(&self, key: f64) -> bool {
-        self.ball.open(key)
-    }
-
-    #[inline]
-    fn enter(&mut self, index: u32, node: &BvhNode) -> Enter {
-        if !node.is_leaf() {
-            return Enter::Open;
-        }
-        self.n += node.count as usize;
-        if self.n > TRIANGLE_CAPACITY {
-            return Enter::Abort;
-        }
-        self.leaves[self.n_leaves] = index;
-        self.n_leaves += 1;
-        Enter::Taken
     }
 }
