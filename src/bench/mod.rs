@@ -113,14 +113,16 @@ pub fn near_json(s: &NearStats, ticks: usize) -> String {
     let per = |n: u64| 1000.0 * n as f64 / ticks.max(1) as f64;
     format!(
         "{{\"per_1000_ticks\": {{\"ensures\": {:.1}, \"refills\": {:.1}, \"uncovered\": {:.1}, \
-         \"scanned\": {:.1}, \"subtrees\": {:.1}, \"tree\": {:.1}, \"tree_long\": {:.1}}}}}",
+         \"scanned\": {:.1}, \"subtrees\": {:.1}, \"tree\": {:.1}, \"tree_long\": {:.1}, \
+         \"touched\": {:.1}}}}}",
         per(s.ensures),
         per(s.refills),
         per(s.uncovered),
         per(s.scanned),
         per(s.subtrees),
         per(s.tree),
-        per(s.tree_long)
+        per(s.tree_long),
+        per(s.touched)
     )
 }
 

@@ -11,6 +11,7 @@ use super::tip_contact::contact_angle;
 use crate::device::sample::MAIN_BUTTON;
 use crate::device::DeviceSample;
 use crate::geometry::query::closest_point::Feature;
+use crate::geometry::query::local::TOUCH_ROOM;
 use crate::geometry::query::{NearStats, Neighbourhood};
 use crate::math::{Point, Vector};
 
@@ -257,8 +258,10 @@ fn tip_contact(
     let radius = scene.assembly.tip_radius();
     let reach = radius + SKIN + CONTACT_TOLERANCE;
     let proxy_part = scene.part_pose_inv * proxy;
+    // The triangles around the stopped proxy are kept for the next tick's first sweep,
+    // which starts here.
     let part = near
-        .closest_point(&scene.part, &proxy_part, reach, hint)
+        .closest_point_touching(&scene.part, &proxy_part, reach, hint, radius + TOUCH_ROOM)
         .map(|cp| {
             let normal_part = match cp.feature {
                 Feature::Face => {

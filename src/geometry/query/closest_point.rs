@@ -1,5 +1,6 @@
 //! Nearest surface point of a part to a point.
 
+use super::local::touch::{TouchCollector, TouchList};
 use super::local::SEEDED_STACK;
 use super::traverse::{walk, Visitor};
 use super::triangle::closest_point_on_triangle;
@@ -68,17 +69,59 @@ impl Part {
             return None;
         }
         self.bvh().nodes().first()?;
+        self.nearest(p, max_distance, hint, seeds, TouchCollector::OFF)
+            .best
+    }
+
+    /// [`Part::closest_point_from`] that also lists every triangle within
+    /// `collect_radius` (at most `max_distance`) of `p`: the walk opens the nodes within
+    /// that radius too. The list is empty (`radius < 0`) if they do not fit.
+    pub(crate) fn closest_point_touching(
+        &self,
+        p: &Point,
+        max_distance: f64,
+        hint: Option<u32>,
+        seeds: &[u32],
+        collect_radius: f64,
+    ) -> (Option<ClosestPoint>, TouchList) {
+        if !super::non_negative(max_distance) || !p.coords.iter().all(|c| c.is_finite()) {
+            return (None, TouchList::default());
+        }
+        if self.bvh().nodes().is_empty() {
+            return (None, TouchList::default());
+        }
+        let radius = collect_radius.min(max_distance);
+        if !super::non_negative(radius) {
+            return (
+                self.closest_point_from(p, max_distance, hint, seeds),
+                TouchList::default(),
+            );
+        }
+        let v = self.nearest(p, max_distance, hint, seeds, TouchCollector::within(radius));
+        (v.best, v.collect.finish(self, p, radius))
+    }
+
+    /// The walk of the two above.
+    fn nearest(
+        &self,
+        p: &Point,
+        max_distance: f64,
+        hint: Option<u32>,
+        seeds: &[u32],
+        collect: TouchCollector,
+    ) -> Nearest {
         let mut v = Nearest {
             p: *p,
             best_d2: max_distance * max_distance,
             best: None,
+            collect,
         };
         if let Some(tri) = hint.filter(|&h| (h as usize) < self.triangle_count()) {
             v.consider(tri, &self.corners(tri));
         }
         let seeds = seeds.iter().rev().take(SEEDED_STACK - TRAVERSAL_STACK);
         walk::<_, SEEDED_STACK>(self, seeds.copied(), &mut v);
-        v.best
+        v
     }
 }
 
@@ -88,11 +131,21 @@ struct Nearest {
     p: Point,
     best_d2: f64,
     best: Option<ClosestPoint>,
+    /// The triangles within its radius, where it collects (nodes within it stay open).
+    collect: TouchCollector,
 }
 
 impl Nearest {
+    /// The squared distance beyond which nothing matters: the best so far, or the
+    /// collection's radius if larger.
     #[inline]
-    fn consider(&mut self, tri: u32, corners: &[Point; 3]) {
+    fn bound(&self) -> f64 {
+        self.best_d2.max(self.collect.r2)
+    }
+
+    /// Takes `tri` if nearer (or tied and lower); returns its squared distance.
+    #[inline]
+    fn consider(&mut self, tri: u32, corners: &[Point; 3]) -> f64 {
         let (q, feature) = closest_point_on_triangle(&self.p, corners);
         let d2 = (self.p - q).norm_squared();
         let better = match &self.best {
@@ -108,6 +161,7 @@ impl Nearest {
                 feature,
             });
         }
+        d2
     }
 }
 
@@ -124,16 +178,17 @@ impl Visitor for Nearest {
     /// rejects the boxes around the nearest point that the box's does not.
     #[inline]
     fn key_disk(&self, node: &BvhNode, disk: &NodeDisk) -> Option<f64> {
-        Some(disk.point_key(node, &self.p, self.best_d2))
+        Some(disk.point_key(node, &self.p, self.bound()))
     }
 
     #[inline]
     fn open(&self, key: f64) -> bool {
-        key <= self.best_d2
+        key <= self.bound()
     }
 
     #[inline]
     fn triangle(&mut self, tri: u32, corners: &[Point; 3]) {
-        self.consider(tri, corners);
+        let d2 = self.consider(tri, corners);
+        self.collect.note(tri, d2);
     }
 }

@@ -41,4 +41,6 @@ mod tests_perf;
 #[cfg(test)]
 mod tests_reach;
 #[cfg(test)]
+mod tests_touch;
+#[cfg(test)]
 mod tests_wall;

@@ -30,9 +30,12 @@
 
 mod radii;
 mod scan;
+pub mod touch;
 mod walks;
 
 pub use radii::{near_radii, NearRadii, RADII};
+use touch::TouchCollector;
+pub use touch::{TouchList, TOUCH_ROOM};
 
 use super::closest_point::ClosestPoint;
 use super::scan_bounds::TriangleBounds;
@@ -79,6 +82,8 @@ pub struct NearStats {
     /// long as that: the proxy far behind a HIP pressed deep into the part), which no
     /// neighbourhood of its size holds.
     pub tree_long: u64,
+    /// Sweeps answered by the touch list of the last contact query alone.
+    pub touched: u64,
 }
 
 impl NearStats {
@@ -92,6 +97,7 @@ impl NearStats {
             subtrees: self.subtrees + o.subtrees,
             tree: self.tree + o.tree,
             tree_long: self.tree_long + o.tree_long,
+            touched: self.touched + o.touched,
         }
     }
 }
@@ -120,6 +126,8 @@ pub struct Neighbourhood {
     /// The point of the last [`Neighbourhood::ensure`]: a refill centres its ball ahead
     /// of the new point, along the motion since.
     last_p: Option<Point>,
+    /// The triangles around the point of the last contact query (see [`touch`]).
+    touch: TouchList,
     stats: NearStats,
 }
 
@@ -140,6 +148,7 @@ impl Default for Neighbourhood {
             tri_prep: [PreparedTriangle::EMPTY; TRIANGLE_CAPACITY],
             tri_bounds: TriangleBounds::default(),
             last_p: None,
+            touch: TouchList::default(),
             stats: NearStats::default(),
         }
     }
@@ -243,6 +252,11 @@ impl Neighbourhood {
         } else {
             0
         }
+    }
+
+    /// The touch list of the last [`Neighbourhood::closest_point_touching`].
+    pub fn touch_list(&self) -> &TouchList {
+        &self.touch
     }
 
     /// What this neighbourhood did since it was made.
@@ -374,6 +388,10 @@ impl Neighbourhood {
             return None;
         }
         let t_max = t_max.min(1.0);
+        if let Some(answer) = self.touch.cast_sphere(part, start, motion, radius, t_max) {
+            self.stats.touched += 1;
+            return answer;
+        }
         let touch = radius + 2.0 * CONTACT_SLACK;
         let reach = motion.norm() * t_max + touch;
         if !self.covers(part, start, reach) {
@@ -410,6 +428,41 @@ impl Neighbourhood {
         }
     }
 
+    /// [`Neighbourhood::closest_point`] that also keeps, where it walks the tree (the
+    /// subtrees or the whole tree; not the triangle scan), the list of every triangle
+    /// within `collect_radius` (at most `max_distance`) of `p` for the sweeps that start
+    /// there next (see [`touch`]). Same answer.
+    pub fn closest_point_touching(
+        &mut self,
+        part: &Part,
+        p: &Point,
+        max_distance: f64,
+        hint: Option<u32>,
+        collect_radius: f64,
+    ) -> Option<ClosestPoint> {
+        let covered = self.covers(part, p, max_distance);
+        let radius = collect_radius.min(max_distance);
+        if covered && self.has_tris {
+            self.stats.scanned += 1;
+            let mut collect = TouchCollector::within(radius);
+            let best = self.scan_closest_point(p, max_distance, hint, &mut collect);
+            self.touch = collect.finish(part, p, radius);
+            return best;
+        }
+        let seeds: &[u32] = if covered {
+            self.stats.subtrees += 1;
+            &self.seeds[..self.len]
+        } else {
+            self.stats.tree += 1;
+            self.stats.tree_long += u64::from(max_distance > self.radius);
+            &[0]
+        };
+        let (best, list) =
+            part.closest_point_touching(p, max_distance, hint, seeds, collect_radius);
+        self.touch = list;
+        best
+    }
+
     /// [`Part::closest_point`] within a finite `max_distance`, searching only this
     /// neighbourhood when it covers that ball (the whole tree otherwise). Same answer.
     pub fn closest_point(
@@ -425,7 +478,8 @@ impl Neighbourhood {
             part.closest_point_hinted(p, max_distance, hint)
         } else if self.has_tris {
             self.stats.scanned += 1;
-            self.scan_closest_point(p, max_distance, hint)
+            let mut none = TouchCollector::OFF;
+            self.scan_closest_point(p, max_distance, hint, &mut none)
         } else {
             self.stats.subtrees += 1;
             part.closest_point_from(p, max_distance, hint, &self.seeds[..self.len])

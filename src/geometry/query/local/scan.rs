@@ -1,6 +1,7 @@
 //! The linear scans over a [`Neighbourhood`]'s cached triangles: the sweep and the
 //! closest point, with the tree's per-triangle arithmetic and tie break.
 
+use super::touch::TouchCollector;
 use super::{Neighbourhood, TRIANGLE_CAPACITY, WIDE_SCAN};
 #[cfg(doc)]
 use crate::geometry::part::Part;
@@ -145,12 +146,14 @@ impl Neighbourhood {
     /// The closest point over the cached triangles (covering the ball): the rules and the
     /// tie break of [`Part::closest_point`]. The hint's triangle goes first, then every
     /// other whose [`TriangleBounds::point_bounds`] is not already farther than the best
-    /// so far (with room for rounding), so the winner is the brute-force one.
+    /// so far (with room for rounding), so the winner is the brute-force one. With a
+    /// `collect` radius (at most `max_distance`), every triangle within it is noted too.
     pub(super) fn scan_closest_point(
         &self,
         p: &Point,
         max_distance: f64,
         hint: Option<u32>,
+        collect: &mut TouchCollector,
     ) -> Option<ClosestPoint> {
         if !crate::geometry::query::non_negative(max_distance)
             || !p.coords.iter().all(|c| c.is_finite())
@@ -159,10 +162,12 @@ impl Neighbourhood {
         }
         let mut best_d2 = max_distance * max_distance;
         let mut best: Option<ClosestPoint> = None;
-        let try_slot = |k: usize, best: &mut Option<ClosestPoint>, best_d2: &mut f64| {
+        let collect_d2 = collect.r2;
+        let mut try_slot = |k: usize, best: &mut Option<ClosestPoint>, best_d2: &mut f64| {
             let (q, feature) = closest_point_on_triangle(p, &self.tri_prep[k].corners);
             let d2 = (p - q).norm_squared();
             let tri = self.tri_ids[k];
+            collect.note(tri, d2);
             let better = match best {
                 None => d2 <= *best_d2,
                 Some(b) => d2 < *best_d2 || (d2 == *best_d2 && tri < b.triangle),
@@ -182,9 +187,10 @@ impl Neighbourhood {
             try_slot(k, &mut best, &mut best_d2);
         }
         let eps = self.tri_bounds.slack_at(p);
-        // A bound beyond the best distance plus the slack excludes the triangle.
+        // A bound beyond the best distance (or the collection's radius) plus the slack
+        // excludes the triangle.
         let limit = |d2: f64| {
-            let d = d2.sqrt() + eps;
+            let d = d2.max(collect_d2).sqrt() + eps;
             d * d
         };
         let mut skip_beyond = limit(best_d2);
@@ -213,7 +219,9 @@ impl Neighbourhood {
                 let e = (tb[0][i] - p[i]).max(p[i] - tb[1][i]).max(0.0);
                 box_d2 += e * e;
             }
-            if box_d2 > best_d2 * (1.0 + 1e-9) || self.tri_bounds.point_bound(k, p) > skip_beyond {
+            if box_d2 > best_d2.max(collect_d2) * (1.0 + 1e-9)
+                || self.tri_bounds.point_bound(k, p) > skip_beyond
+            {
                 continue;
             }
             let before = best_d2;
