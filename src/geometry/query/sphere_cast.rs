@@ -440,8 +440,8 @@ impl Part {
         // (and by the contact slack: a triangle that close at the start is a hit at t = 0,
         // the hinted one too, so no node that may hold one is pruned).
         let margin = radius + CONTACT_SLACK + 1e-12 * scale + f64::MIN_POSITIVE;
-        // Rounded pruning too: a node farther than the margin from the motion's box is out
-        // of reach (the slab test alone keeps the grown box's corners).
+        // Rounded pruning too: a node farther than the margin from the box of the motion
+        // up to t_max is out of reach.
         let end = start + motion * t_max;
         let mut v = Sweep {
             start: *start,

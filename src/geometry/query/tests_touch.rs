@@ -1,6 +1,7 @@
 //! The contact query's touch list against brute force: it holds exactly the triangles
 //! within its radius, and the sweeps it answers are the tree's.
 
+use super::local::touch::TOUCH_CAPACITY;
 use super::local::Neighbourhood;
 use super::test_support::*;
 use super::triangle::closest_point_on_triangle;
@@ -69,11 +70,7 @@ fn touch_list_holds_exactly_the_triangles_within_its_radius() {
             let mut listed = list.triangles().to_vec();
             if list.radius < 0.0 {
                 // Dropped only when they do not fit.
-                assert!(
-                    within.len() > listed.capacity().max(32),
-                    "{name} {}",
-                    within.len()
-                );
+                assert!(within.len() > TOUCH_CAPACITY, "{name} {}", within.len());
                 continue;
             }
             lists += 1;
