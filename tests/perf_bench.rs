@@ -108,9 +108,25 @@ fn bench_run_reports_every_kind() {
         "\"load_s\"",
         "\"build_s\"",
         "\"peak_rss_mb\"",
+        "\"tick_tail\": {\"p0_50\": {\"ticks\": 1250, \"mean_us\": ",
+        "\"p99_100\": {\"ticks\": 25, ",
     ] {
         assert!(json.contains(key), "{key} missing in {json}");
     }
+    // The tail's bands hold every tick, slower band by band; what the cache did in them
+    // adds up to its counts over the pass.
+    let tail = &r.tick_tail;
+    assert_eq!(tail.iter().map(|b| b.ticks).sum::<usize>(), 2500);
+    assert!(tail.windows(2).all(|w| w[0].mean_us <= w[1].mean_us));
+    let total = |k: usize| {
+        tail.iter()
+            .map(|b| b.per_tick[k] * b.ticks as f64)
+            .sum::<f64>()
+    };
+    assert!((total(0) - r.near.refills as f64).abs() < 1e-6);
+    assert!((total(1) - r.near.scanned as f64).abs() < 1e-6);
+    assert!((total(3) - r.near.tree as f64).abs() < 1e-6);
+    assert!((total(4) - r.near.touched as f64).abs() < 1e-6);
     // Repeated, the tick pass runs from a fresh servo each time: the same contacts, twice
     // the ticks and the cache's counts.
     let twice = run(&BenchConfig {

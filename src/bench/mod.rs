@@ -11,6 +11,7 @@ pub mod inputs;
 pub mod parts;
 pub mod probe;
 pub mod stats;
+pub mod tail;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -27,7 +28,7 @@ use crate::haptics::{Contact, HapticScene, Servo};
 use crate::machine::{AssemblyTemplate, Catalog, HeadAngles};
 use crate::math::{Isometry, Point, Vector};
 use probe::ProbeQueries;
-use stats::{peak_rss_mb, time_each, time_each_nanos, Timing};
+use stats::{peak_rss_mb, time_each, Timing};
 
 /// What to benchmark.
 #[derive(Clone, Debug)]
@@ -61,6 +62,8 @@ pub struct BenchReport {
     pub tick: Timing,
     /// What the servo's neighbourhood cache did along the ticks.
     pub near: NearStats,
+    /// The ticks by band of their time, with what the cache did in each ([`tail`]).
+    pub tick_tail: Vec<tail::TailBand>,
     pub load_s: f64,
     pub build_s: f64,
     /// The part's tree: its SAH cost ([`crate::geometry::bvh::Bvh::sah_cost`]) and depth.
@@ -81,7 +84,7 @@ impl BenchReport {
             "{{\"closest_point\": {}, \"closest_point_coherent\": {}, \"coherent_near\": {}, \
              \"tip_distance\": {}, \"shaft_distance\": {}, \
              \"probe_collide\": {}, \"segment_clear\": {}, \"segment_toi\": {}, \"tick\": {}, \
-             \"tick_near\": {}, \"load_s\": {:.4}, \"build_s\": {:.4}, \"bvh_sah\": {:.3}, \"bvh_depth\": {}, \
+             \"tick_near\": {}, \"tick_tail\": {}, \"load_s\": {:.4}, \"build_s\": {:.4}, \"bvh_sah\": {:.3}, \"bvh_depth\": {}, \
              \"peak_rss_mb\": {:.1}, \
              \"triangles\": {}}}",
             self.closest_point.to_json(),
@@ -94,6 +97,7 @@ impl BenchReport {
             opt(&self.segment_toi),
             self.tick.to_json(),
             near_json(&self.near, self.tick.n),
+            tail::to_json(&self.tick_tail),
             self.load_s,
             self.build_s,
             self.bvh_sah,
@@ -108,7 +112,8 @@ impl BenchReport {
 /// `uncovered` (refills after which the tip's reach was still not covered), and the
 /// queries answered by the cached triangles (`scanned`), the listed subtrees
 /// (`subtrees`) or the whole tree (`tree`; `tree_long`: of those, the ones reaching
-/// farther than the neighbourhood's radius).
+/// farther than the neighbourhood's radius), and the sweeps the touch list of the last
+/// contact answered (`touched`).
 pub fn near_json(s: &NearStats, ticks: usize) -> String {
     let per = |n: u64| 1000.0 * n as f64 / ticks.max(1) as f64;
     format!(
@@ -192,17 +197,23 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport> {
     time_queries(&part, &points, segments.as_deref(), &mut report);
     let scene = bench_scene(part.clone())?;
     let samples = samples_along(&points);
-    let mut ns = Vec::with_capacity(samples.len() * config.repeat.max(1));
+    let ticks = samples.len() * config.repeat.max(1);
+    let mut ns = Vec::with_capacity(ticks);
+    let mut counts = Vec::with_capacity(ticks);
     let mut contacts = 0usize;
     for _ in 0..config.repeat.max(1) {
         let mut servo = Servo::new();
-        ns.extend(time_each_nanos(&samples, |s| {
-            let out = servo.tick(&scene, s);
+        for s in &samples {
+            let before = servo.near_stats();
+            let t0 = Instant::now();
+            let out = std::hint::black_box(servo.tick(&scene, s));
+            ns.push(t0.elapsed().as_nanos() as u64);
+            counts.push(tail::delta(&before, &servo.near_stats()));
             contacts += usize::from(!matches!(out.contact, Contact::None));
-            out.force.x
-        }));
+        }
         report.near = report.near.plus(&servo.near_stats());
     }
+    report.tick_tail = tail::bands(&ns, &counts);
     report.tick = Timing::from_nanos(ns);
     report.contact_ticks = contacts;
     report.peak_rss_mb = peak_rss_mb().unwrap_or(f64::NAN);
