@@ -203,12 +203,14 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport> {
     let mut contacts = 0usize;
     for _ in 0..config.repeat.max(1) {
         let mut servo = Servo::new();
+        let mut before = servo.near_stats();
         for s in &samples {
-            let before = servo.near_stats();
             let t0 = Instant::now();
             let out = std::hint::black_box(servo.tick(&scene, s));
             ns.push(t0.elapsed().as_nanos() as u64);
-            counts.push(tail::delta(&before, &servo.near_stats()));
+            let after = servo.near_stats();
+            counts.push(tail::delta(&before, &after));
+            before = after;
             contacts += usize::from(!matches!(out.contact, Contact::None));
         }
         report.near = report.near.plus(&servo.near_stats());

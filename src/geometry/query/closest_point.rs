@@ -1,6 +1,6 @@
 //! Nearest surface point of a part to a point.
 
-use super::local::touch::{TouchCollector, TouchList};
+use super::local::touch::TouchCollector;
 use super::local::SEEDED_STACK;
 use super::traverse::{walk, Visitor};
 use super::triangle::closest_point_on_triangle;
@@ -65,43 +65,32 @@ impl Part {
         hint: Option<u32>,
         seeds: &[u32],
     ) -> Option<ClosestPoint> {
-        if !super::non_negative(max_distance) || !p.coords.iter().all(|c| c.is_finite()) {
-            return None;
-        }
-        self.bvh().nodes().first()?;
-        self.nearest(p, max_distance, hint, seeds, TouchCollector::OFF)
-            .best
+        let mut off = TouchCollector::OFF;
+        self.closest_point_collecting(p, max_distance, hint, seeds, &mut off)
     }
 
-    /// [`Part::closest_point_from`] that also lists every triangle within
-    /// `collect_radius` (at most `max_distance`) of `p`: the walk opens the nodes within
-    /// that radius too. The list is empty (`radius < 0`) if they do not fit.
-    pub(crate) fn closest_point_touching(
+    /// [`Part::closest_point_from`] that also notes in `collect` every triangle within
+    /// its radius (cut to `max_distance`) of `p`: the walk keeps the nodes within that
+    /// radius open too.
+    pub(crate) fn closest_point_collecting(
         &self,
         p: &Point,
         max_distance: f64,
         hint: Option<u32>,
         seeds: &[u32],
-        collect_radius: f64,
-    ) -> (Option<ClosestPoint>, TouchList) {
+        collect: &mut TouchCollector,
+    ) -> Option<ClosestPoint> {
+        collect.limit(max_distance);
         if !super::non_negative(max_distance) || !p.coords.iter().all(|c| c.is_finite()) {
-            return (None, TouchList::default());
+            return None;
         }
-        if self.bvh().nodes().is_empty() {
-            return (None, TouchList::default());
-        }
-        let radius = collect_radius.min(max_distance);
-        if !super::non_negative(radius) {
-            return (
-                self.closest_point_from(p, max_distance, hint, seeds),
-                TouchList::default(),
-            );
-        }
-        let v = self.nearest(p, max_distance, hint, seeds, TouchCollector::within(radius));
-        (v.best, v.collect.finish(self, p, radius))
+        self.bvh().nodes().first()?;
+        let v = self.nearest(p, max_distance, hint, seeds, *collect);
+        *collect = v.collect;
+        v.best
     }
 
-    /// The walk of the two above.
+    /// The walk of [`Part::closest_point_collecting`].
     fn nearest(
         &self,
         p: &Point,

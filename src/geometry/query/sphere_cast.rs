@@ -34,6 +34,26 @@ pub struct SphereHit {
     pub normal: Vector,
 }
 
+impl SphereHit {
+    /// Triangle `tri`'s hit `h` as the cast's answer.
+    #[inline]
+    pub(crate) fn of(tri: u32, h: &TriangleHit) -> SphereHit {
+        SphereHit {
+            t: h.t,
+            triangle: tri,
+            point: h.point,
+            normal: h.normal,
+        }
+    }
+
+    /// Whether triangle `tri`'s hit at `t` replaces `best`: earlier, or as early and a
+    /// lower index (the rule every search and scan of the cast keeps).
+    #[inline]
+    pub(crate) fn beats(t: f64, tri: u32, best: &Option<SphereHit>) -> bool {
+        best.is_none_or(|b| t < b.t || (t == b.t && tri < b.triangle))
+    }
+}
+
 /// One triangle's answer to a sphere cast (see [`cast_sphere_triangle`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TriangleHit {
@@ -547,18 +567,9 @@ impl Visitor for Sweep {
         else {
             return;
         };
-        let better = match &self.best {
-            None => true,
-            Some(b) => h.t < b.t || (h.t == b.t && tri < b.triangle),
-        };
-        if better {
+        if SphereHit::beats(h.t, tri, &self.best) {
             self.best_t = h.t;
-            self.best = Some(SphereHit {
-                t: h.t,
-                triangle: tri,
-                point: h.point,
-                normal: h.normal,
-            });
+            self.best = Some(SphereHit::of(tri, &h));
             // Only the path up to this hit matters now: nodes farther than the margin
             // from its box cannot hold an earlier (or tied) hit. On a dense mesh this
             // leaves the few leaves around the contact instead of every one within the

@@ -1,7 +1,7 @@
 //! The contact query's touch list against brute force: it holds exactly the triangles
 //! within its radius, and the sweeps it answers are the tree's.
 
-use super::local::touch::TOUCH_CAPACITY;
+use super::local::touch::{TouchCollector, TOUCH_CAPACITY};
 use super::local::Neighbourhood;
 use super::test_support::*;
 use super::triangle::closest_point_on_triangle;
@@ -46,7 +46,9 @@ fn touch_list_holds_exactly_the_triangles_within_its_radius() {
             let max = 0.5 + 1e-3;
             let collect = [0.5 + 1e-4, 0.5 + 0.05, 0.2, 2.0][i / 2 % 4];
             let (got, list) = if i % 2 == 0 {
-                part.closest_point_touching(&p, max, None, &[0], collect)
+                let mut c = TouchCollector::within(collect);
+                let got = part.closest_point_collecting(&p, max, None, &[0], &mut c);
+                (got, c.finish(&part, &p))
             } else {
                 near.ensure(&part, &p, max, &[max + 0.3, max + 0.1]);
                 let s0 = near.stats().scanned;

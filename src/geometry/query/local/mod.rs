@@ -398,9 +398,10 @@ impl Neighbourhood {
             // The part of the sweep that stays inside the ball: a hit there, among the
             // cached triangles, is the first hit of the whole sweep (no other triangle
             // comes that close that early); none there leaves it to the whole tree.
-            let room = self.radius - (start - self.center).norm() - touch;
-            if self.radius >= 0.0 && self.part_id == part.id() && room > 0.0 {
-                let t_cover = room / motion.norm() * (1.0 - 1e-9);
+            let cover = (self.radius >= 0.0 && self.part_id == part.id())
+                .then(|| cover_time(&self.center, self.radius, start, motion, touch))
+                .flatten();
+            if let Some(t_cover) = cover {
                 if self.has_tris {
                     let h = self.scan_cast_sphere(start, motion, radius, hint, t_cover);
                     if let Some(h) = h {
@@ -428,10 +429,9 @@ impl Neighbourhood {
         }
     }
 
-    /// [`Neighbourhood::closest_point`] that also keeps, where it walks the tree (the
-    /// subtrees or the whole tree; not the triangle scan), the list of every triangle
-    /// within `collect_radius` (at most `max_distance`) of `p` for the sweeps that start
-    /// there next (see [`touch`]). Same answer.
+    /// [`Neighbourhood::closest_point`] that also keeps the list of every triangle
+    /// within `collect_radius` (at most `max_distance`) of `p`, for the sweeps that
+    /// start there next (see [`touch`]). Same answer.
     pub fn closest_point_touching(
         &mut self,
         part: &Part,
@@ -440,26 +440,9 @@ impl Neighbourhood {
         hint: Option<u32>,
         collect_radius: f64,
     ) -> Option<ClosestPoint> {
-        let covered = self.covers(part, p, max_distance);
-        let radius = collect_radius.min(max_distance);
-        if covered && self.has_tris {
-            self.stats.scanned += 1;
-            let mut collect = TouchCollector::within(radius);
-            let best = self.scan_closest_point(p, max_distance, hint, &mut collect);
-            self.touch = collect.finish(part, p, radius);
-            return best;
-        }
-        let seeds: &[u32] = if covered {
-            self.stats.subtrees += 1;
-            &self.seeds[..self.len]
-        } else {
-            self.stats.tree += 1;
-            self.stats.tree_long += u64::from(max_distance > self.radius);
-            &[0]
-        };
-        let (best, list) =
-            part.closest_point_touching(p, max_distance, hint, seeds, collect_radius);
-        self.touch = list;
+        let mut collect = TouchCollector::within(collect_radius);
+        let best = self.nearest(part, p, max_distance, hint, &mut collect);
+        self.touch = collect.finish(part, p);
         best
     }
 
@@ -472,17 +455,50 @@ impl Neighbourhood {
         max_distance: f64,
         hint: Option<u32>,
     ) -> Option<ClosestPoint> {
-        if !self.covers(part, p, max_distance) {
+        let mut off = TouchCollector::OFF;
+        self.nearest(part, p, max_distance, hint, &mut off)
+    }
+
+    /// The closest point by the scan, the subtrees or the tree, noting in `collect` the
+    /// triangles within its radius.
+    fn nearest(
+        &mut self,
+        part: &Part,
+        p: &Point,
+        max_distance: f64,
+        hint: Option<u32>,
+        collect: &mut TouchCollector,
+    ) -> Option<ClosestPoint> {
+        collect.limit(max_distance);
+        let covered = self.covers(part, p, max_distance);
+        if covered && self.has_tris {
+            self.stats.scanned += 1;
+            return self.scan_closest_point(p, max_distance, hint, collect);
+        }
+        let seeds: &[u32] = if covered {
+            self.stats.subtrees += 1;
+            &self.seeds[..self.len]
+        } else {
             self.stats.tree += 1;
             self.stats.tree_long += u64::from(max_distance > self.radius);
-            part.closest_point_hinted(p, max_distance, hint)
-        } else if self.has_tris {
-            self.stats.scanned += 1;
-            let mut none = TouchCollector::OFF;
-            self.scan_closest_point(p, max_distance, hint, &mut none)
-        } else {
-            self.stats.subtrees += 1;
-            part.closest_point_from(p, max_distance, hint, &self.seeds[..self.len])
-        }
+            &[0]
+        };
+        part.closest_point_collecting(p, max_distance, hint, seeds, collect)
     }
+}
+
+/// Up to which fraction of `motion` a ball of radius `touch` whose centre moves from
+/// `start` stays inside the ball (`centre`, `radius`), so that everything it touches by
+/// then lies within that ball (rounded down); `None` if it does not start inside or the
+/// motion is zero or not finite.
+fn cover_time(
+    centre: &Point,
+    radius: f64,
+    start: &Point,
+    motion: &Vector,
+    touch: f64,
+) -> Option<f64> {
+    let room = radius - (start - centre).norm() - touch;
+    let len = motion.norm();
+    (room > 0.0 && len > 0.0 && len.is_finite()).then(|| room / len * (1.0 - 1e-9))
 }

@@ -80,18 +80,9 @@ impl Neighbourhood {
                 return;
             };
             let tri = self.tri_ids[k];
-            let better = match best {
-                None => true,
-                Some(b) => h.t < b.t || (h.t == b.t && tri < b.triangle),
-            };
-            if better {
+            if SphereHit::beats(h.t, tri, best) {
                 *best_t = h.t;
-                *best = Some(SphereHit {
-                    t: h.t,
-                    triangle: tri,
-                    point: h.point,
-                    normal: h.normal,
-                });
+                *best = Some(SphereHit::of(tri, &h));
             }
         };
         let hint_slot = self.slot_of(hint);

@@ -5,6 +5,7 @@
 //! ball stays within the radius, only these triangles can be hit, so a hit among them is
 //! the sweep's answer without another walk of the tree.
 
+use super::cover_time;
 use crate::geometry::part::Part;
 use crate::geometry::query::sphere_cast::{
     cast_sphere_prepared, PreparedTriangle, SphereHit, CONTACT_SLACK,
@@ -68,14 +69,9 @@ impl TouchList {
         if self.radius < 0.0 || self.part_id != part.id() {
             return None;
         }
-        let touch = radius + 2.0 * CONTACT_SLACK;
-        let room = self.radius - (start - self.centre).norm() - touch;
-        let len = motion.norm();
-        if !(room > 0.0 && len > 0.0 && len.is_finite()) {
-            return None;
-        }
         // Up to t_cover the ball stays inside: anything it touches lies in the list.
-        let t_cover = room / len * (1.0 - 1e-9);
+        let touch = radius + 2.0 * CONTACT_SLACK;
+        let t_cover = cover_time(&self.centre, self.radius, start, motion, touch)?;
         let t_lim = t_cover.min(t_max);
         let mut best: Option<SphereHit> = None;
         let mut best_t = t_lim;
@@ -84,14 +80,9 @@ impl TouchList {
             let Some(h) = cast_sphere_prepared(start, motion, radius, &prep, best_t) else {
                 continue;
             };
-            if best.is_none_or(|b| h.t < b.t || (h.t == b.t && tri < b.triangle)) {
+            if SphereHit::beats(h.t, tri, &best) {
                 best_t = h.t;
-                best = Some(SphereHit {
-                    t: h.t,
-                    triangle: tri,
-                    point: h.point,
-                    normal: h.normal,
-                });
+                best = Some(SphereHit::of(tri, &h));
             }
         }
         match best {
@@ -102,10 +93,11 @@ impl TouchList {
     }
 }
 
-/// A touch list being collected by a walk (inside the closest-point visitor).
+/// A touch list being collected by a walk or a scan (inside the closest-point search).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct TouchCollector {
-    /// Squared collection radius (negative: not collecting).
+    /// The collection radius (negative: not collecting) and its square.
+    pub(crate) radius: f64,
     pub(crate) r2: f64,
     pub(crate) n: usize,
     pub(crate) tris: [u32; TOUCH_CAPACITY],
@@ -115,6 +107,7 @@ pub(crate) struct TouchCollector {
 impl TouchCollector {
     /// Not collecting.
     pub(crate) const OFF: TouchCollector = TouchCollector {
+        radius: -1.0,
         r2: -1.0,
         n: 0,
         tris: [0; TOUCH_CAPACITY],
@@ -127,8 +120,17 @@ impl TouchCollector {
             return TouchCollector::OFF;
         }
         TouchCollector {
+            radius,
             r2: radius * radius,
             ..TouchCollector::OFF
+        }
+    }
+
+    /// Collects no farther than `max` (a search sees every triangle within its bound
+    /// only).
+    pub(crate) fn limit(&mut self, max: f64) {
+        if self.radius > max {
+            *self = TouchCollector::within(max);
         }
     }
 
@@ -145,16 +147,16 @@ impl TouchCollector {
         }
     }
 
-    /// The list for a walk around `centre` within `radius` (the collector's) that saw
-    /// every triangle within it; none if they did not fit.
-    pub(crate) fn finish(&self, part: &Part, centre: &Point, radius: f64) -> TouchList {
-        if self.overflow || self.r2 < 0.0 {
+    /// The list of a search around `centre` that saw every triangle within the
+    /// collector's radius; none if they did not fit.
+    pub(crate) fn finish(&self, part: &Part, centre: &Point) -> TouchList {
+        if self.overflow || self.radius < 0.0 {
             return TouchList::default();
         }
         TouchList {
             part_id: part.id(),
             centre: *centre,
-            radius,
+            radius: self.radius,
             n: self.n,
             tris: self.tris,
         }
